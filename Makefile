@@ -1,0 +1,141 @@
+# HyQ reflex-locomotion controller -- top-level build.
+#
+#   make sim     install what is missing, build ./hyq_ctrl, ./hyq_elm
+#   make test    every test (CMocka, simulator, pytest)
+#   make bench   benchmarks, figures into build/bench.json
+#
+# Sources are picked up by wildcard; a directory with special needs adds a
+# fragment named <dir>/*.mk (included below) instead of editing this file.
+
+SHELL    := /bin/bash
+BUILD    := build
+GEN      := $(BUILD)/gen
+VENV     := .venv
+PY       := $(VENV)/bin/python
+URDF     := sim_bridge/model/hyq.urdf
+
+CC       ?= gcc
+CXX      ?= g++
+OPT      ?= -O2
+WARN     := -Wall -Wextra -Werror
+INC      := -Ifirmware -I$(GEN) -Ihal -Isim_bridge -I$(GEN)/lcm
+# firmware/: C11, float32, no heap, no OS.
+FW_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion $(OPT) -g $(INC)
+# host code (hal/, tools/*.c, tests): C11 with POSIX.
+HOST_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(OPT) -g $(INC)
+CXXFLAGS := -std=c++17 $(WARN) $(OPT) -g $(INC) -I/usr/include/eigen3
+SIM_LIBS := -lode -lurdfdom_model -lstdc++ -lm
+LCM_LIBS := -llcm
+
+.PHONY: all sim deps venv test test-c test-py bench clean help
+all: sim
+
+help:
+	@sed -n '2,8p' Makefile
+
+# ---------------------------------------------------------------- setup
+$(BUILD)/.deps-ok: tools/setup_deps.sh
+	@mkdir -p $(BUILD)
+	@tools/setup_deps.sh
+	@touch $@
+deps: $(BUILD)/.deps-ok
+
+$(VENV)/.ok: requirements.txt
+	@test -x $(PY) || python3 -m venv $(VENV)
+	@$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	@touch $@
+venv: $(VENV)/.ok
+
+# ---------------------------------------------------------------- generated code
+$(GEN)/hyq_robot_params.h: $(URDF) tools/gen_robot_params.py
+	@mkdir -p $(GEN)
+	python3 tools/gen_robot_params.py $(URDF) $@
+
+LCM_TYPES := $(wildcard hal/lcmtypes/*.lcm)
+$(GEN)/lcm/.ok: $(LCM_TYPES) $(BUILD)/.deps-ok
+	@rm -rf $(GEN)/lcm && mkdir -p $(GEN)/lcm/py
+	lcm-gen -c --c-cpath $(GEN)/lcm --c-hpath $(GEN)/lcm $(LCM_TYPES)
+	lcm-gen -p --ppath $(GEN)/lcm/py $(LCM_TYPES)
+	@touch $@
+LCM_C_SRCS = $(wildcard $(GEN)/lcm/*.c)
+
+GENERATED := $(GEN)/hyq_robot_params.h $(GEN)/lcm/.ok
+
+# ---------------------------------------------------------------- firmware
+FW_SRCS := $(wildcard firmware/*.c)
+FW_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(FW_SRCS))
+$(BUILD)/firmware/%.o: firmware/%.c $(GENERATED) $(wildcard firmware/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(FW_CFLAGS) -c $< -o $@
+$(BUILD)/libhyqfw.a: $(FW_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+	@# The firmware must not reach the heap: no object may reference it.
+	@if nm $@ | grep -E ' U (malloc|calloc|realloc|free|aligned_alloc|posix_memalign)$$'; then \
+	    echo "error: firmware references the heap" >&2; rm -f $@; exit 1; fi
+
+# ---------------------------------------------------------------- simulator
+SIM_SRCS := $(wildcard sim_bridge/*.cpp)
+SIM_OBJS := $(patsubst %.cpp,$(BUILD)/%.o,$(SIM_SRCS))
+$(BUILD)/sim_bridge/%.o: sim_bridge/%.cpp $(GENERATED) $(wildcard sim_bridge/*.h sim_bridge/*.hpp)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS) -c $< -o $@
+$(BUILD)/libhyqsim.a: $(SIM_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+# ---------------------------------------------------------------- HAL + host programs
+HAL_SRCS  := $(wildcard hal/*.c)
+HOST_SRCS := $(wildcard hal/host/*.c)
+HAL_OBJS  := $(patsubst %.c,$(BUILD)/%.o,$(HAL_SRCS))
+HOST_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(HOST_SRCS))
+$(BUILD)/hal/%.o: hal/%.c $(GENERATED) $(wildcard hal/*.h hal/host/*.h firmware/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+$(BUILD)/lcm/%.o: $(GEN)/lcm/%.c $(GEN)/lcm/.ok
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Wno-unused-parameter -c $< -o $@
+LCM_OBJS = $(patsubst $(GEN)/lcm/%.c,$(BUILD)/lcm/%.o,$(LCM_C_SRCS))
+
+hyq_ctrl: $(GENERATED) $(HOST_OBJS) $(HAL_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
+	$(MAKE) --no-print-directory $(LCM_OBJS)
+	$(CXX) -o $@ $(HOST_OBJS) $(HAL_OBJS) $(LCM_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) $(LCM_LIBS) -lm
+
+PROGRAMS := hyq_ctrl
+sim: deps venv $(GENERATED)
+	@$(MAKE) --no-print-directory $(PROGRAMS)
+
+# ---------------------------------------------------------------- tests
+# test/c/test_*.c: CMocka unit tests of the firmware (fake clock, fake sensors).
+C_TESTS := $(patsubst test/c/%.c,$(BUILD)/test/%,$(wildcard test/c/test_*.c))
+$(BUILD)/test/%: test/c/%.c $(BUILD)/libhyqfw.a $(wildcard test/c/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Itest/c $< -o $@ $(BUILD)/libhyqfw.a -lcmocka -lm
+# test/sim/test_*.c: CMocka tests of the simulator through its C API.
+SIM_TESTS := $(patsubst test/sim/%.c,$(BUILD)/test/sim/%,$(wildcard test/sim/test_*.c))
+$(BUILD)/test/sim/%: test/sim/%.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
+	@mkdir -p $(dir $@)
+	$(CXX) -x c -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(OPT) $(INC) -c $< -o $@.o
+	$(CXX) $@.o -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS) -lcmocka
+
+# Fragments add to these.
+EXTRA_TESTS :=
+TEST_RUNS   :=
+BENCH_RUNS  :=
+-include $(wildcard firmware/*.mk sim_bridge/*.mk hal/*.mk tools/*.mk tools/*/*.mk test/*/*.mk)
+
+test-c: sim $(C_TESTS) $(SIM_TESTS) $(EXTRA_TESTS)
+	@set -e; for t in $(C_TESTS) $(SIM_TESTS) $(TEST_RUNS); do \
+	    echo "== $$t"; HYQ_URDF=$(URDF) $$t; done
+
+test-py: sim
+	$(PY) -m pytest -q test/py
+
+test: test-c test-py
+
+# Each benchmark writes one JSON object into build/bench/; they are merged.
+bench: sim $(BENCH_RUNS)
+	@python3 tools/merge_json.py $(BUILD)/bench.json $(wildcard $(BUILD)/bench/*.json)
+
+clean:
+	rm -rf $(BUILD) $(PROGRAMS)

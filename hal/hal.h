@@ -1,0 +1,71 @@
+/*
+ * hal.h - the only door between the firmware and the world.
+ *
+ * A backend is a const table of operations (Zephyr style) plus a private state
+ * block.  The host program picks one at run time from "--hal=NAME[:ARGS]".
+ * The loop, once per control tick:
+ *
+ *     hal_read_sensors(h, &sensors, &now_us);   // lock-step: waits for this tick's data
+ *     hyq_ctrl_step(&ctrl, &sensors, now_us, &cmd);
+ *     hal_write_command(h, &cmd);               // lock-step: the world advances one tick
+ *
+ * Every operation returns 0 on success or a negative errno.
+ */
+#ifndef HYQ_HAL_H
+#define HYQ_HAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "hyq_types.h"
+
+/* Options of the simulated world, used by simulator-backed HALs (ode, and the
+ * separate simulator process of the bus backend). */
+typedef struct {
+    const char *urdf_path;        /* robot model */
+    uint64_t seed;                /* sensor noise and initial-state perturbation */
+    double physics_dt;            /* s, default 0.001 */
+    int    substeps;              /* physics steps per control tick, default 4 (250 Hz) */
+    double treadmill_speed;       /* belt speed [m/s]; 0 = trotting in place */
+    double grf_noise_std;         /* N */
+    double encoder_noise_std;     /* rad */
+    double torque_bandwidth_hz;   /* first-order torque-loop lag; <= 0 = ideal */
+    int    velocity_limits;       /* apply the URDF joint velocity limits */
+    double init_perturb;          /* amplitude of the initial joint perturbation [rad] */
+} hal_world_options_t;
+
+void hal_world_options_default(hal_world_options_t *o);
+
+typedef struct hal hal_t;
+
+typedef struct {
+    const char *name;
+    const char *help;             /* one line: what ARGS means */
+    int  (*open)(hal_t *h, const char *args, const hal_world_options_t *world);
+    int  (*read_sensors)(hal_t *h, hyq_sensors_t *out, uint64_t *now_us);
+    int  (*write_command)(hal_t *h, const hyq_command_t *cmd);
+    /* Ground truth for logs and fall detection; may return -ENOTSUP. */
+    int  (*ground_truth)(hal_t *h, double trunk_pos[3], double trunk_rpy[3]);
+    void (*close)(hal_t *h);
+} hal_ops_t;
+
+#define HAL_PRIV_BYTES 256
+
+struct hal {
+    const hal_ops_t *ops;
+    void *priv;                   /* backend state, owned by the backend */
+    char error[256];              /* last error message, for the user */
+};
+
+/* Looks NAME up, opens it with ARGS.  Returns 0, -ENOENT (unknown name) or the
+ * backend's error; h->error says why. */
+int  hal_open(hal_t *h, const char *spec, const hal_world_options_t *world);
+void hal_close(hal_t *h);
+/* Writes "name: help" lines of every backend into buf. */
+void hal_list(char *buf, size_t len);
+
+static inline int hal_read_sensors(hal_t *h, hyq_sensors_t *s, uint64_t *now_us)
+{ return h->ops->read_sensors(h, s, now_us); }
+static inline int hal_write_command(hal_t *h, const hyq_command_t *c)
+{ return h->ops->write_command(h, c); }
+
+#endif

@@ -1,0 +1,65 @@
+/*
+ * hyq_sim.h - C interface of the ODE-simulated HyQ (implemented in C++).
+ *
+ * The simulator owns physics time.  One call to hyq_sim_step_tick() advances
+ * cfg.substeps physics steps of cfg.physics_dt with the torque setpoint held,
+ * passing it through the actuator model (torque-loop lag, saturation).
+ * Deterministic: same config (seed included) and same inputs give the same
+ * outputs bit for bit.
+ */
+#ifndef HYQ_SIM_H
+#define HYQ_SIM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HYQ_SIM_JOINTS 12
+#define HYQ_SIM_FEET   4
+
+typedef struct {
+    const char *urdf_path;
+    uint64_t seed;
+    double physics_dt;            /* s */
+    int    substeps;              /* physics steps per control tick */
+    double treadmill_speed;       /* m/s, belt moves toward -x */
+    double grf_noise_std;         /* N, Gaussian, added to the measured GRF */
+    double encoder_noise_std;     /* rad */
+    double torque_bandwidth_hz;   /* <= 0: ideal torque source */
+    int    velocity_limits;       /* 1: clamp joint speed at the URDF limit */
+    double init_perturb;          /* rad, uniform perturbation of the standing pose */
+} hyq_sim_config_t;
+
+typedef struct {
+    double t;                          /* simulated time [s] */
+    double q[HYQ_SIM_JOINTS];          /* measured (noisy) joint positions */
+    double qd[HYQ_SIM_JOINTS];
+    double grf[HYQ_SIM_FEET];          /* measured vertical GRF, mean over the tick, noisy [N] */
+    double grf_true[HYQ_SIM_FEET];     /* the same without noise */
+    double trunk_pos[3];               /* world position of the trunk frame origin [m] */
+    double trunk_rpy[3];               /* ZYX Euler angles of the trunk [rad] */
+    double trunk_vel[3];               /* world linear velocity of the trunk origin [m/s] */
+    double trunk_omega[3];             /* angular velocity in trunk axes [rad/s] */
+    double tau_applied[HYQ_SIM_JOINTS];/* torque after the actuator model [N m] */
+} hyq_sim_state_t;
+
+typedef struct hyq_sim hyq_sim_t;
+
+/* NULL on error, with a message in err. */
+hyq_sim_t *hyq_sim_create(const hyq_sim_config_t *cfg, char *err, size_t errlen);
+void hyq_sim_destroy(hyq_sim_t *sim);
+void hyq_sim_set_torque(hyq_sim_t *sim, const double tau_cmd[HYQ_SIM_JOINTS]);
+void hyq_sim_step_tick(hyq_sim_t *sim);
+void hyq_sim_read(const hyq_sim_t *sim, hyq_sim_state_t *out);
+/* External force on the trunk CoM in world axes for the next ticks (tau_ext, pushes). */
+void hyq_sim_set_trunk_force(hyq_sim_t *sim, const double f_world[3]);
+/* Total mass of the simulated robot [kg] (from the URDF). */
+double hyq_sim_total_mass(const hyq_sim_t *sim);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
