@@ -22,7 +22,7 @@ INC      := -Ifirmware -I$(GEN) -Ihal -Isim_bridge -I$(GEN)/lcm
 # firmware/: C11, float32, no heap, no OS.
 FW_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion $(OPT) -g $(INC)
 # host code (hal/, tools/*.c, tests): C11 with POSIX.
-HOST_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(OPT) -g $(INC)
+HOST_CFLAGS := -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) -g $(INC)
 CXXFLAGS := -std=c++17 $(WARN) $(OPT) -g $(INC) -I/usr/include/eigen3
 SIM_LIBS := -lode -lurdfdom_model -lstdc++ -lm
 LCM_LIBS := -llcm
@@ -115,7 +115,7 @@ $(BUILD)/test/%: test/c/%.c $(BUILD)/libhyqfw.a $(wildcard test/c/*.h)
 SIM_TESTS := $(patsubst test/sim/%.c,$(BUILD)/test/sim/%,$(wildcard test/sim/test_*.c))
 $(BUILD)/test/sim/%: test/sim/%.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
-	$(CXX) -x c -std=c11 -D_POSIX_C_SOURCE=200809L $(WARN) $(OPT) $(INC) -c $< -o $@.o
+	$(CXX) -x c -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(INC) -c $< -o $@.o
 	$(CXX) $@.o -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS) -lcmocka
 
 # Fragments add to these.

@@ -1,0 +1,180 @@
+/*
+ * controller.c - one control tick of the paper's architecture (Fig. 1).
+ * See controller.h for the data flow; docs/architecture.md for the picture.
+ */
+#include "controller.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#include "hyq_robot_params.h"
+
+static const float JOINT_EFFORT[HYQ_NUM_JOINTS] = HYQ_JOINT_EFFORT_INIT;
+
+void hyq_ctrl_pack_net(const float q[HYQ_NUM_JOINTS], const float qd[HYQ_NUM_JOINTS],
+                       float y[ELM_NUM_OUTPUTS])
+{
+    for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
+        y[2 * leg + 0] = q[HYQ_JIDX(leg, HYQ_HFE)];
+        y[2 * leg + 1] = q[HYQ_JIDX(leg, HYQ_KFE)];
+        y[8 + 2 * leg + 0] = qd[HYQ_JIDX(leg, HYQ_HFE)];
+        y[8 + 2 * leg + 1] = qd[HYQ_JIDX(leg, HYQ_KFE)];
+    }
+}
+
+void hyq_ctrl_unpack_net(const float y[ELM_NUM_OUTPUTS], float q[HYQ_NUM_JOINTS],
+                         float qd[HYQ_NUM_JOINTS])
+{
+    for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
+        q[HYQ_JIDX(leg, HYQ_HFE)] = y[2 * leg + 0];
+        q[HYQ_JIDX(leg, HYQ_KFE)] = y[2 * leg + 1];
+        qd[HYQ_JIDX(leg, HYQ_HFE)] = y[8 + 2 * leg + 0];
+        qd[HYQ_JIDX(leg, HYQ_KFE)] = y[8 + 2 * leg + 1];
+    }
+}
+
+void hyq_ctrl_config_default(hyq_ctrl_config_t *c)
+{
+    memset(c, 0, sizeof(*c));
+    c->mode = CTRL_MODE_TRIAL;
+    c->stance = CTRL_STANCE_PSE;
+    c->dt = 0.004f;
+    c->schedule.train_ticks = 120u * 250u;
+    c->schedule.closing_ticks = 30u * 250u;
+    c->schedule.test_ticks = 30u * 250u;
+    c->schedule.warmup_ticks = 250u;      /* the original code ran the network from t > 1 s */
+    c->schedule.block = 10u;              /* 40 ms alternation blocks, as the authors' code */
+    /* Disturbance: from 159 s for 1 s, 10 ticks (40 ms); docs/experiment.md says why. */
+    c->delay_start_tick = 159u * 250u;
+    c->delay_len_ticks = 250u;
+    c->delay_ticks = 10u;
+    trot_params_default(&c->trot);
+    impedance_params_default(&c->imp);
+    trunk_params_default(&c->trunk);
+    rse_params_default(&c->rse, c->trot.origin_z);
+    elm_config_default(&c->elm);
+}
+
+int hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg)
+{
+    if (!(cfg->dt > 0.0f) || cfg->delay_ticks >= DELAY_MAX_TICKS || cfg->schedule.block == 0u)
+        return -EINVAL;
+    memset(c, 0, sizeof(*c));
+    c->cfg = *cfg;
+    trot_gen_init(&c->trot, &cfg->trot, cfg->dt);
+    trunk_ctrl_init(&c->trunk, &cfg->trunk, cfg->dt);
+    rse_init(&c->rse, &cfg->rse);
+    delay_line_init(&c->delay);
+    if (cfg->mode == CTRL_MODE_TRIAL) {
+        int rc = elm_init(&c->elm, &cfg->elm);
+        if (rc != 0)
+            return rc;
+    }
+    for (int i = 0; i < ELM_NUM_OUTPUTS; i++) {
+        c->y_min[i] = INFINITY;
+        c->y_max[i] = -INFINITY;
+    }
+    uint32_t window = (uint32_t)lroundf(1.0f / (cfg->trot.freq_hz * cfg->dt));
+    if (window < 1u || window > CTRL_NRMSE_MAX_WINDOW)
+        return -EINVAL;
+    c->nrmse_window = window;
+    return 0;
+}
+
+/* RMSE over the 16 outputs divided by the overall target range of training;
+ * the moving average covers one gait period. */
+static void update_nrmse(hyq_ctrl_t *c, const float *y_pred, const float *y_tgt, int training)
+{
+    float sq = 0.0f, lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < ELM_NUM_OUTPUTS; i++) {
+        if (training) {
+            c->y_min[i] = fminf(c->y_min[i], y_tgt[i]);
+            c->y_max[i] = fmaxf(c->y_max[i], y_tgt[i]);
+        }
+        lo = fminf(lo, c->y_min[i]);
+        hi = fmaxf(hi, c->y_max[i]);
+        const float e = y_pred[i] - y_tgt[i];
+        sq += e * e;
+    }
+    const float range = hi - lo;
+    const float nrmse = range > 0.0f ? sqrtf(sq / (float)ELM_NUM_OUTPUTS) / range : 0.0f;
+    if (c->nrmse_count == c->nrmse_window)
+        c->nrmse_sum -= c->nrmse_win[c->nrmse_head];
+    else
+        c->nrmse_count++;
+    c->nrmse_win[c->nrmse_head] = nrmse;
+    c->nrmse_sum += nrmse;
+    c->nrmse_head = (c->nrmse_head + 1u) % c->nrmse_window;
+    c->tel.nrmse = nrmse;
+    c->tel.nrmse_avg = c->nrmse_sum / (float)c->nrmse_count;
+}
+
+void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_command_t *cmd)
+{
+    (void)now_us; /* the schedule counts ticks; the fault layer checks the clock */
+    const hyq_ctrl_config_t *cfg = &c->cfg;
+    hyq_ctrl_telemetry_t *tel = &c->tel;
+    trot_output_t tgt;
+    trial_tick_t when = { PHASE_TRAINING, 0u, 0u, 0u };
+
+    trot_gen_step(&c->trot, &tgt);
+    if (cfg->mode == CTRL_MODE_TRIAL)
+        when = trial_schedule_at(&cfg->schedule, c->tick);
+
+    /* C: the network sees the GRFs every tick once it runs, and learns when told. */
+    float y_tgt[ELM_NUM_OUTPUTS], y_pred[ELM_NUM_OUTPUTS];
+    hyq_ctrl_pack_net(tgt.q_d, tgt.qd_d, y_tgt);
+    memset(y_pred, 0, sizeof(y_pred));
+    if (when.net_runs) {
+        elm_step(&c->elm, s->grf, y_tgt, when.train, y_pred);
+        update_nrmse(c, y_pred, y_tgt, when.phase == PHASE_TRAINING);
+    } else {
+        tel->nrmse = 0.0f;
+        tel->nrmse_avg = 0.0f;
+    }
+
+    /* Who drives HFE/KFE, then the disturbance between them and the motors. */
+    float y_cmd[ELM_NUM_OUTPUTS], y_out[ELM_NUM_OUTPUTS];
+    memcpy(y_cmd, when.net_drives ? y_pred : y_tgt, sizeof(y_cmd));
+    const uint32_t since = c->tick - cfg->delay_start_tick;
+    const uint8_t delay_on = (uint8_t)(cfg->delay_ticks > 0u && c->tick >= cfg->delay_start_tick &&
+                                       since < cfg->delay_len_ticks);
+    delay_line_step(&c->delay, y_cmd, delay_on ? cfg->delay_ticks : 0u, y_out);
+    float q_des[HYQ_NUM_JOINTS], qd_des[HYQ_NUM_JOINTS];
+    memcpy(q_des, tgt.q_d, sizeof(q_des));      /* HAA keeps the generator's references */
+    memcpy(qd_des, tgt.qd_d, sizeof(qd_des));
+    hyq_ctrl_unpack_net(y_out, q_des, qd_des);
+
+    /* E: both estimators run every tick; the configured one is used. */
+    uint8_t stance_rse[HYQ_NUM_LEGS];
+    rse_step(&c->rse, q_des, stance_rse);
+    const uint8_t *stance = cfg->stance == CTRL_STANCE_RSE ? stance_rse : tgt.stance;
+
+    /* B + D: compliance and trunk torques, summed and clamped. */
+    float tau_f[HYQ_NUM_JOINTS], tau_s[HYQ_NUM_JOINTS];
+    impedance_torque(&cfg->imp, stance, q_des, qd_des, s->q, s->qd, tau_f);
+    trunk_ctrl_step(&c->trunk, s, stance, tau_s);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+        const float t = tau_f[j] + tau_s[j];
+        cmd->tau[j] = fminf(fmaxf(t, -JOINT_EFFORT[j]), JOINT_EFFORT[j]);
+    }
+
+    tel->tick = c->tick;
+    tel->phase = (uint8_t)when.phase;
+    tel->trained = when.train;
+    tel->net_drives = when.net_drives;
+    tel->delay_active = delay_on;
+    memcpy(tel->q_des, q_des, sizeof(q_des));
+    memcpy(tel->qd_des, qd_des, sizeof(qd_des));
+    memcpy(tel->q_target, tgt.q_d, sizeof(tgt.q_d));
+    memcpy(tel->qd_target, tgt.qd_d, sizeof(tgt.qd_d));
+    memcpy(tel->y_pred, y_pred, sizeof(y_pred));
+    memcpy(tel->y_target, y_tgt, sizeof(y_tgt));
+    memcpy(tel->tau, cmd->tau, sizeof(cmd->tau));
+    memcpy(tel->tau_s, tau_s, sizeof(tau_s));
+    memcpy(tel->stance, stance, HYQ_NUM_LEGS);
+    memcpy(tel->stance_pse, tgt.stance, HYQ_NUM_LEGS);
+    memcpy(tel->stance_rse, stance_rse, HYQ_NUM_LEGS);
+    c->tick++;
+}

@@ -1,0 +1,90 @@
+/*
+ * controller.h - the whole controller of the paper's Fig. 1 as one state
+ * struct and one step function called once per 250 Hz control tick.
+ *
+ *   E  stance estimator  PSE (trot-generator clock) or RSE (network output)
+ *   D  trunk controller  tau_s from the stance flags and the trunk state
+ *   C  reflex network    ELM, GRF history -> HFE/KFE references, FORCE/RLS
+ *   B  active compliance tau_f = Kp (q_d - q) + Kd (qd_d - qd)
+ *   tau = tau_f + tau_s, clamped to the joint torque limits
+ *
+ * The trot generator runs throughout: it is PSE's clock, the learning target
+ * and the reference against which NRMSE is measured; HAA always follows it.
+ */
+#ifndef HYQ_CONTROLLER_H
+#define HYQ_CONTROLLER_H
+
+#include <stdint.h>
+#include "hyq_types.h"
+#include "trot_gen.h"
+#include "impedance.h"
+#include "trunk_ctrl.h"
+#include "stance.h"
+#include "elm.h"
+#include "trial_schedule.h"
+#include "delay_line.h"
+
+#define CTRL_NRMSE_MAX_WINDOW 512   /* ticks; one gait period must fit */
+
+typedef enum { CTRL_MODE_TARGET = 0, CTRL_MODE_TRIAL = 1 } ctrl_mode_t;
+typedef enum { CTRL_STANCE_PSE = 0, CTRL_STANCE_RSE = 1 } ctrl_stance_t;
+
+typedef struct {
+    ctrl_mode_t   mode;          /* target: the generator drives all along */
+    ctrl_stance_t stance;        /* which estimator the trunk controller uses */
+    float dt;                    /* control tick [s] */
+    trial_schedule_t schedule;
+    uint32_t delay_start_tick;   /* disturbance: from this tick ... */
+    uint32_t delay_len_ticks;    /* ... for this many ticks ... */
+    uint32_t delay_ticks;        /* ... the motors get the command of K ticks ago (0 = off) */
+    trot_params_t trot;
+    impedance_params_t imp;
+    trunk_params_t trunk;
+    rse_params_t rse;
+    elm_config_t elm;
+} hyq_ctrl_config_t;
+
+/* What one tick did: the trial log / telemetry record (fixed size). */
+typedef struct {
+    uint32_t tick;
+    uint8_t phase, trained, net_drives, delay_active;
+    float q_des[HYQ_NUM_JOINTS], qd_des[HYQ_NUM_JOINTS];
+    float q_target[HYQ_NUM_JOINTS], qd_target[HYQ_NUM_JOINTS];
+    float y_pred[ELM_NUM_OUTPUTS], y_target[ELM_NUM_OUTPUTS];
+    float tau[HYQ_NUM_JOINTS], tau_s[HYQ_NUM_JOINTS];
+    uint8_t stance[HYQ_NUM_LEGS], stance_pse[HYQ_NUM_LEGS], stance_rse[HYQ_NUM_LEGS];
+    float nrmse, nrmse_avg;
+} hyq_ctrl_telemetry_t;
+
+typedef struct {
+    hyq_ctrl_config_t cfg;
+    uint32_t tick;
+    trot_gen_t trot;
+    trunk_ctrl_t trunk;
+    rse_t rse;
+    elm_t elm;
+    delay_line_t delay;
+    /* NRMSE bookkeeping: target range over training, moving average. */
+    float y_min[ELM_NUM_OUTPUTS], y_max[ELM_NUM_OUTPUTS];
+    float nrmse_win[CTRL_NRMSE_MAX_WINDOW];
+    float nrmse_sum;
+    uint32_t nrmse_head, nrmse_count, nrmse_window;
+    hyq_ctrl_telemetry_t tel;
+} hyq_ctrl_t;
+
+/* Defaults: the paper's trial (120 s / 30 s / 30 s, PSE, delay at 160 s). */
+void hyq_ctrl_config_default(hyq_ctrl_config_t *c);
+/* 0, or a negative errno for an inconsistent configuration. */
+int  hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg);
+/* One control tick.  now_us is the HAL clock (the tick's time stamp); the
+ * controller's own schedule counts ticks, now_us is kept for telemetry. */
+void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_command_t *cmd);
+static inline const hyq_ctrl_telemetry_t *hyq_ctrl_telemetry(const hyq_ctrl_t *c) { return &c->tel; }
+
+/* Maps between the 12-joint vectors and the network's 16-vector. */
+void hyq_ctrl_pack_net(const float q[HYQ_NUM_JOINTS], const float qd[HYQ_NUM_JOINTS],
+                       float y[ELM_NUM_OUTPUTS]);
+void hyq_ctrl_unpack_net(const float y[ELM_NUM_OUTPUTS], float q[HYQ_NUM_JOINTS],
+                         float qd[HYQ_NUM_JOINTS]);
+
+#endif

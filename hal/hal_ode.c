@@ -1,0 +1,119 @@
+/*
+ * hal_ode.c - HAL backend "ode": the ODE-simulated HyQ in this process, in
+ * lock-step with the controller (one write_command = one control tick of
+ * physics).  Deterministic: the same world options give the same trial.
+ * ARGS: none yet (the world options come from the command line).
+ */
+#include "hal.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hyq_sim.h"
+
+typedef struct {
+    hyq_sim_t *sim;
+    uint64_t tick;
+    uint64_t tick_us;
+} hal_ode_t;
+
+static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
+{
+    if (args && *args) {
+        snprintf(h->error, sizeof(h->error), "--hal=ode takes no arguments (got '%s')", args);
+        return -EINVAL;
+    }
+    hal_ode_t *self = calloc(1, sizeof(*self));
+    if (!self) {
+        snprintf(h->error, sizeof(h->error), "out of memory");
+        return -ENOMEM;
+    }
+    hyq_sim_config_t cfg = {
+        .urdf_path = w->urdf_path,
+        .seed = w->seed,
+        .physics_dt = w->physics_dt,
+        .substeps = w->substeps,
+        .treadmill_speed = w->treadmill_speed,
+        .grf_noise_std = w->grf_noise_std,
+        .encoder_noise_std = w->encoder_noise_std,
+        .torque_bandwidth_hz = w->torque_bandwidth_hz,
+        .velocity_limits = w->velocity_limits,
+        .init_perturb = w->init_perturb,
+    };
+    char err[256] = "";
+    self->sim = hyq_sim_create(&cfg, err, sizeof(err));
+    if (!self->sim) {
+        snprintf(h->error, sizeof(h->error), "simulator: %s", err);
+        free(self);
+        return -EINVAL;
+    }
+    self->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
+    h->priv = self;
+    return 0;
+}
+
+static int ode_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
+{
+    hal_ode_t *self = h->priv;
+    hyq_sim_state_t st;
+    hyq_sim_read(self->sim, &st);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+        out->q[j] = (float)st.q[j];
+        out->qd[j] = (float)st.qd[j];
+    }
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        out->grf[i] = (float)st.grf[i];
+    for (int k = 0; k < 3; k++) {
+        out->trunk_rpy[k] = (float)st.trunk_rpy[k];
+        out->trunk_omega[k] = (float)st.trunk_omega[k];
+    }
+    out->trunk_z = (float)st.trunk_pos[2];
+    out->trunk_zd = (float)st.trunk_vel[2];
+    out->fresh = HYQ_FRESH_ALL;
+    *now_us = self->tick * self->tick_us;
+    return 0;
+}
+
+static int ode_write_command(hal_t *h, const hyq_command_t *cmd)
+{
+    hal_ode_t *self = h->priv;
+    double tau[HYQ_NUM_JOINTS];
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+        tau[j] = cmd->tau[j];
+    hyq_sim_set_torque(self->sim, tau);
+    hyq_sim_step_tick(self->sim);
+    self->tick++;
+    return 0;
+}
+
+static int ode_ground_truth(hal_t *h, double pos[3], double rpy[3])
+{
+    hal_ode_t *self = h->priv;
+    hyq_sim_state_t st;
+    hyq_sim_read(self->sim, &st);
+    memcpy(pos, st.trunk_pos, sizeof(st.trunk_pos));
+    memcpy(rpy, st.trunk_rpy, sizeof(st.trunk_rpy));
+    return 0;
+}
+
+static void ode_close(hal_t *h)
+{
+    hal_ode_t *self = h->priv;
+    if (self) {
+        hyq_sim_destroy(self->sim);
+        free(self);
+    }
+    h->priv = NULL;
+}
+
+const hal_ops_t hal_ode_ops = {
+    .name = "ode",
+    .help = "the ODE-simulated HyQ in this process, lock-step, deterministic",
+    .open = ode_open,
+    .read_sensors = ode_read_sensors,
+    .write_command = ode_write_command,
+    .ground_truth = ode_ground_truth,
+    .close = ode_close,
+};

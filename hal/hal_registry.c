@@ -1,0 +1,70 @@
+/*
+ * hal_registry.c - the table of HAL backends and "--hal=NAME[:ARGS]" lookup.
+ * A new backend adds one line to BACKENDS.
+ */
+#include "hal.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+extern const hal_ops_t hal_ode_ops;
+
+static const hal_ops_t *const BACKENDS[] = {
+    &hal_ode_ops,
+};
+#define NUM_BACKENDS (sizeof(BACKENDS) / sizeof(BACKENDS[0]))
+
+void hal_world_options_default(hal_world_options_t *o)
+{
+    memset(o, 0, sizeof(*o));
+    o->urdf_path = "sim_bridge/model/hyq.urdf";
+    o->seed = 1;
+    o->physics_dt = 0.001;
+    o->substeps = 4;
+    o->treadmill_speed = 0.0;
+    o->grf_noise_std = 5.0;      /* N: load-cell noise, a few % of a stance force */
+    o->encoder_noise_std = 0.0;  /* 80 000 cpr encoders: negligible */
+    o->torque_bandwidth_hz = 40.0;
+    o->velocity_limits = 1;
+    o->init_perturb = 0.01;      /* rad */
+}
+
+int hal_open(hal_t *h, const char *spec, const hal_world_options_t *world)
+{
+    memset(h, 0, sizeof(*h));
+    const char *colon = strchr(spec, ':');
+    size_t name_len = colon ? (size_t)(colon - spec) : strlen(spec);
+    const char *args = colon ? colon + 1 : "";
+    for (size_t i = 0; i < NUM_BACKENDS; i++) {
+        if (strlen(BACKENDS[i]->name) == name_len && strncmp(BACKENDS[i]->name, spec, name_len) == 0) {
+            h->ops = BACKENDS[i];
+            int rc = h->ops->open(h, args, world);
+            if (rc != 0)
+                h->ops = NULL;
+            return rc;
+        }
+    }
+    snprintf(h->error, sizeof(h->error), "unknown HAL backend '%.*s' (known: %s)", (int)name_len, spec,
+             "ode");
+    return -ENOENT;
+}
+
+void hal_close(hal_t *h)
+{
+    if (h->ops && h->ops->close)
+        h->ops->close(h);
+    h->ops = NULL;
+}
+
+void hal_list(char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < NUM_BACKENDS && used < len; i++) {
+        int n = snprintf(buf + used, len - used, "  %-10s %s\n", BACKENDS[i]->name, BACKENDS[i]->help);
+        if (n < 0)
+            break;
+        used += (size_t)n;
+    }
+}

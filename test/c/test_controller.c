@@ -1,0 +1,210 @@
+/*
+ * The whole controller tick at the HAL seam: a fake world that tracks the
+ * commanded joints perfectly and reports foot forces from the stance flags
+ * stands in for the robot; the clock is a tick counter.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <string.h>
+
+#include "controller.h"
+#include "standing_pose.h"
+
+typedef struct {
+    hyq_sensors_t s;
+    uint64_t now_us;
+} fake_world_t;
+
+static void world_init(fake_world_t *w, const hyq_ctrl_config_t *cfg)
+{
+    memset(w, 0, sizeof(*w));
+    trot_gen_t g;
+    trot_output_t o;
+    trot_gen_init(&g, &cfg->trot, cfg->dt);
+    trot_gen_step(&g, &o);
+    memcpy(w->s.q, o.q_d, sizeof(w->s.q));
+    w->s.trunk_z = cfg->trunk.z_des;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        w->s.grf[i] = 200.0f;
+    w->s.fresh = HYQ_FRESH_ALL;
+}
+
+/* Perfect tracking of the last references; 400 N on stance feet. */
+static void world_step(fake_world_t *w, const hyq_ctrl_telemetry_t *tel)
+{
+    memcpy(w->s.q, tel->q_des, sizeof(w->s.q));
+    memcpy(w->s.qd, tel->qd_des, sizeof(w->s.qd));
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        w->s.grf[i] = tel->stance_pse[i] ? 400.0f : 0.0f;
+    w->now_us += 4000u;
+}
+
+static hyq_ctrl_t g_ctrl_a, g_ctrl_b; /* large: static storage */
+
+static void short_trial(hyq_ctrl_config_t *cfg)
+{
+    hyq_ctrl_config_default(cfg);
+    cfg->schedule.warmup_ticks = 10;
+    cfg->schedule.train_ticks = 2000;
+    cfg->schedule.closing_ticks = 500;
+    cfg->schedule.test_ticks = 500;
+    cfg->delay_start_tick = 2800;
+    cfg->delay_len_ticks = 50;
+    cfg->delay_ticks = 5;
+}
+
+static void test_target_mode_never_uses_the_network(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    hyq_ctrl_config_default(&cfg);
+    cfg.mode = CTRL_MODE_TARGET;
+    cfg.delay_ticks = 0;
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    fake_world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t cmd;
+    for (int k = 0; k < 1000; k++) {
+        hyq_ctrl_step(&g_ctrl_a, &w.s, w.now_us, &cmd);
+        const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_ctrl_a);
+        assert_false(tel->trained);
+        assert_false(tel->net_drives);
+        assert_memory_equal(tel->q_des, tel->q_target, sizeof(tel->q_des));
+        assert_memory_equal(tel->stance, tel->stance_pse, sizeof(tel->stance));
+        for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+            assert_true(isfinite(cmd.tau[j]));
+            assert_true(fabsf(cmd.tau[j]) <= 150.0f);
+        }
+        world_step(&w, tel);
+    }
+}
+
+static void test_trial_phases_drive_and_delay(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    fake_world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t cmd;
+    static float pred_hist[3000][ELM_NUM_OUTPUTS];
+    for (uint32_t k = 0; k < 3000; k++) {
+        hyq_ctrl_step(&g_ctrl_a, &w.s, w.now_us, &cmd);
+        const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_ctrl_a);
+        memcpy(pred_hist[k], tel->y_pred, sizeof(tel->y_pred));
+        assert_int_equal(tel->tick, k);
+        if (k < 2000) {
+            assert_int_equal(tel->phase, PHASE_TRAINING);
+            assert_int_equal(tel->trained, k >= 10);
+            assert_memory_equal(tel->q_des, tel->q_target, sizeof(tel->q_des));
+        } else {
+            assert_true(tel->net_drives);
+            /* HAA keeps the generator; HFE/KFE come from the network (delayed in the window) */
+            const uint32_t src = tel->delay_active ? k - 5 : k;
+            assert_int_equal(tel->delay_active, k >= 2800 && k < 2850);
+            for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
+                assert_float_equal(tel->q_des[HYQ_JIDX(leg, HYQ_HAA)], tel->q_target[HYQ_JIDX(leg, HYQ_HAA)], 0.0f);
+                assert_float_equal(tel->q_des[HYQ_JIDX(leg, HYQ_HFE)], pred_hist[src][2 * leg], 0.0f);
+                assert_float_equal(tel->qd_des[HYQ_JIDX(leg, HYQ_KFE)], pred_hist[src][8 + 2 * leg + 1], 0.0f);
+            }
+            if (k >= 2500)
+                assert_false(tel->trained);
+        }
+        world_step(&w, tel);
+    }
+    /* the network learned the target from the foot forces of the fake world */
+    assert_true(hyq_ctrl_telemetry(&g_ctrl_a)->nrmse_avg < 0.1f);
+}
+
+static void test_rse_arm_uses_rse_flags(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    cfg.stance = CTRL_STANCE_RSE;
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    fake_world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t cmd;
+    int differ = 0;
+    for (uint32_t k = 0; k < 600; k++) {
+        hyq_ctrl_step(&g_ctrl_a, &w.s, w.now_us, &cmd);
+        const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_ctrl_a);
+        assert_memory_equal(tel->stance, tel->stance_rse, sizeof(tel->stance));
+        differ |= memcmp(tel->stance_rse, tel->stance_pse, sizeof(tel->stance)) != 0;
+        world_step(&w, tel);
+    }
+    assert_true(differ); /* RSE lags PSE: the arms really differ */
+}
+
+static void test_same_inputs_same_outputs_bit_for_bit(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_b, &cfg), 0);
+    fake_world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t ca, cb;
+    for (uint32_t k = 0; k < 2600; k++) {
+        hyq_ctrl_step(&g_ctrl_a, &w.s, w.now_us, &ca);
+        hyq_ctrl_step(&g_ctrl_b, &w.s, w.now_us, &cb);
+        assert_memory_equal(&ca, &cb, sizeof(ca));
+        world_step(&w, hyq_ctrl_telemetry(&g_ctrl_a));
+    }
+}
+
+static void test_torques_are_clamped_to_the_urdf_limits(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    hyq_ctrl_config_default(&cfg);
+    cfg.mode = CTRL_MODE_TARGET;
+    assert_int_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    fake_world_t w;
+    world_init(&w, &cfg);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+        w.s.q[j] += (j % 2 ? 3.0f : -3.0f); /* absurd errors: PD alone would ask > 700 N m */
+    hyq_command_t cmd;
+    hyq_ctrl_step(&g_ctrl_a, &w.s, 0, &cmd);
+    int saturated = 0;
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+        assert_true(fabsf(cmd.tau[j]) <= 150.0f);
+        saturated += fabsf(cmd.tau[j]) == 150.0f;
+    }
+    assert_true(saturated >= 8);
+}
+
+static void test_bad_config_is_refused(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    hyq_ctrl_config_default(&cfg);
+    cfg.delay_ticks = DELAY_MAX_TICKS;
+    assert_int_not_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    hyq_ctrl_config_default(&cfg);
+    cfg.dt = 0.0f;
+    assert_int_not_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+    hyq_ctrl_config_default(&cfg);
+    cfg.elm.hidden = ELM_MAX_HIDDEN + 1;
+    assert_int_not_equal(hyq_ctrl_init(&g_ctrl_a, &cfg), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_target_mode_never_uses_the_network),
+        cmocka_unit_test(test_trial_phases_drive_and_delay),
+        cmocka_unit_test(test_rse_arm_uses_rse_flags),
+        cmocka_unit_test(test_same_inputs_same_outputs_bit_for_bit),
+        cmocka_unit_test(test_torques_are_clamped_to_the_urdf_limits),
+        cmocka_unit_test(test_bad_config_is_refused),
+    };
+    return cmocka_run_group_tests_name("controller", tests, NULL, NULL);
+}
