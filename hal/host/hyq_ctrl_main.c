@@ -362,6 +362,12 @@ int main(int argc, char **argv)
     json_number(&j, "test_freq_hz", metrics_freq_hz(&m));
     json_number(&j, "freq_window_start_s", m.freq_t0);
     json_number(&j, "phase_drift_rad", metrics_phase_drift_rad(&m));
+    json_number(&j, "swing_fraction", metrics_swing_fraction(&m));
+    /* Trotting: the feet really leave the ground (a trot of duty D leaves each
+     * foot unloaded ~(1 - D) of the time) at the commanded frequency. */
+    const double f_meas = metrics_freq_hz(&m), swing = metrics_swing_fraction(&m);
+    json_bool(&j, "trotting", !m.fell && isfinite(f_meas) && fabs(f_meas - o.freq_hz) < 0.05 * o.freq_hz &&
+                                  swing > 0.5 * (1.0 - cfg.trot.duty));
     json_end_object(&j);
     json_string(&j, "log", "trial.lcmlog");
     json_end_object(&j);

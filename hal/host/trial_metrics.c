@@ -11,7 +11,8 @@ void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double f
     memset(m, 0, sizeof(*m));
     m->dt = dt;
     m->target_freq_hz = target_freq_hz;
-    m->y_lo = INFINITY;
+    m->y_lo = m->y_lo_all = INFINITY;
+    m->y_hi_all = -INFINITY;
     m->y_hi = -INFINITY;
     m->freq_t0 = freq_t0;
     m->freq_t1 = freq_t1;
@@ -24,10 +25,13 @@ void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double f
 static void track_contacts(trial_metrics_t *m, double t, const float grf[HYQ_NUM_LEGS])
 {
     const double min_gap = 0.5 / m->target_freq_hz; /* debounce: half a period */
+    const int in_window = t >= m->freq_t0 && t < m->freq_t1;
+    m->window_ticks += (uint64_t)in_window;
     for (int i = 0; i < HYQ_NUM_LEGS; i++) {
+        m->unloaded_ticks[i] += (uint64_t)(in_window && grf[i] < CONTACT_OFF_N);
         if (!m->contact[i] && grf[i] > CONTACT_ON_N) {
             m->contact[i] = 1;
-            if (t >= m->freq_t0 && t < m->freq_t1 &&
+            if (in_window &&
                 (m->onsets[i] == 0 || t - m->last_onset[i] > min_gap)) {
                 if (m->onsets[i] == 0)
                     m->first_onset[i] = t;
@@ -95,6 +99,8 @@ int metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel, 
                 m->y_lo = fmin(m->y_lo, tel->y_target[i]);
                 m->y_hi = fmax(m->y_hi, tel->y_target[i]);
             }
+            m->y_lo_all = fmin(m->y_lo_all, tel->y_target[i]);
+            m->y_hi_all = fmax(m->y_hi_all, tel->y_target[i]);
         }
         if (tel->phase < 3) {
             m->sq[tel->phase] += sq;
@@ -115,9 +121,12 @@ int metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel, 
 
 double metrics_nrmse(const trial_metrics_t *m, int phase)
 {
-    if (phase < 0 || phase > 2 || m->n[phase] == 0 || !(m->y_hi > m->y_lo))
+    /* Normalised by the target range of training; a trial without training
+     * (--train=0) falls back to the target range of the whole trial. */
+    const double range = m->y_hi > m->y_lo ? m->y_hi - m->y_lo : m->y_hi_all - m->y_lo_all;
+    if (phase < 0 || phase > 2 || m->n[phase] == 0 || !(range > 0.0))
         return NAN;
-    return sqrt(m->sq[phase] / (double)m->n[phase]) / (m->y_hi - m->y_lo);
+    return sqrt(m->sq[phase] / (double)m->n[phase]) / range;
 }
 
 double metrics_freq_hz(const trial_metrics_t *m)
@@ -139,4 +148,14 @@ double metrics_phase_drift_rad(const trial_metrics_t *m)
         return NAN;
     /* Positive: the prediction falls behind the target over the window. */
     return -0.5 * ((m->phase_last[0] - m->phase_first[0]) + (m->phase_last[1] - m->phase_first[1]));
+}
+
+double metrics_swing_fraction(const trial_metrics_t *m)
+{
+    if (m->window_ticks == 0)
+        return NAN;
+    double sum = 0.0;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        sum += (double)m->unloaded_ticks[i];
+    return sum / (HYQ_NUM_LEGS * (double)m->window_ticks);
 }

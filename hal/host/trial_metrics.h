@@ -20,11 +20,13 @@ typedef struct {
     /* NRMSE: squared error sums per phase, the target range of training. */
     double sq[3];
     uint64_t n[3];
-    double y_lo, y_hi;
+    double y_lo, y_hi;            /* target range during training */
+    double y_lo_all, y_hi_all;    /* ... and over the whole trial */
     /* Trot frequency: contact onsets per foot inside [freq_t0, freq_t1). */
     double freq_t0, freq_t1;
     int contact[HYQ_NUM_LEGS], onsets[HYQ_NUM_LEGS];
     double first_onset[HYQ_NUM_LEGS], last_onset[HYQ_NUM_LEGS];
+    uint64_t window_ticks, unloaded_ticks[HYQ_NUM_LEGS]; /* feet off the ground (GRF < CONTACT_OFF_N) */
     /* Phase drift: one-period DFT windows of the front feet's heights. */
     double drift_t0, drift_t1;
     uint32_t win_len, win_n;
@@ -47,5 +49,8 @@ int  metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel,
 double metrics_nrmse(const trial_metrics_t *m, int phase);
 double metrics_freq_hz(const trial_metrics_t *m);
 double metrics_phase_drift_rad(const trial_metrics_t *m);
+/* Share of the frequency window the feet spend unloaded (a trot with duty
+ * factor D gives about 1 - D; a robot that only shifts its weight gives ~0). */
+double metrics_swing_fraction(const trial_metrics_t *m);
 
 #endif
