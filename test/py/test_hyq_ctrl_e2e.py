@@ -1,0 +1,130 @@
+"""hyq_ctrl end to end against the ODE HyQ: command line, determinism, trotting, the log."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+import hyq_log  # noqa: E402
+
+CTRL = REPO / "hyq_ctrl"
+
+
+def run(*args, check=True):
+    if not CTRL.exists():
+        pytest.fail("%s is missing: run `make sim` first" % CTRL)
+    p = subprocess.run([str(CTRL), *args], capture_output=True, text=True, timeout=600)
+    if check and p.returncode != 0:
+        raise AssertionError("hyq_ctrl %s -> %d\n%s" % (" ".join(args), p.returncode, p.stderr))
+    return p
+
+
+def trial(tmp_path, name, *args):
+    out = tmp_path / name
+    run("--hal=ode", "--out=%s" % out, "--no-plots", "--quiet", *args)
+    return out, json.loads((out / "summary.json").read_text())
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--bogus=1"], "--bogus"),
+    (["--seed=abc"], "--seed"),
+    (["--seed=-3"], "--seed"),
+    (["--speed=5"], "--speed"),
+    (["--speed=nan"], "--speed"),
+    (["--stance=xyz"], "--stance"),
+    (["--mode"], "--mode"),
+    (["--quiet=1"], "--quiet"),
+    (["--physics-dt=0.0015"], "--physics-dt"),
+    (["--delay-ticks=1000"], "--delay-ticks"),
+    (["--hidden=0"], "--hidden"),
+    (["--hal=nosuch"], "nosuch"),
+    (["--hal=ode:extra"], "ode"),
+    (["--urdf=/nonexistent.urdf"], "urdf"),
+    (["positional"], "positional"),
+    (["--train=0", "--closing=0", "--test=0"], "nothing to run"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args, needle):
+    p = run("--out=%s" % (tmp_path / "x"), "--no-plots", *args, check=False)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("hyq_ctrl: ") and needle in lines[0], p.stderr
+
+
+def test_help_lists_every_option():
+    p = run("--help")
+    for opt in ("--hal", "--mode", "--duration", "--seed", "--speed", "--out", "--quiet", "--no-plots",
+                "--stance", "--train", "--closing", "--test", "--delay-at", "--delay-ticks", "--delay-for"):
+        assert opt in p.stdout
+    assert "ode" in p.stdout
+
+
+def test_same_seed_same_trial_bit_for_bit(tmp_path):
+    args = ["--train=4", "--closing=2", "--test=2", "--delay-at=6.5", "--delay-for=0.5"]
+    a, _ = trial(tmp_path, "a", "--seed=7", *args)
+    b, _ = trial(tmp_path, "b", "--seed=7", *args)
+    c, _ = trial(tmp_path, "c", "--seed=8", *args)
+    ticks = lambda d: [data for ch, data in hyq_log.iter_events(d / "trial.lcmlog")[0] if ch == "HYQ_TICK"]
+    ta, tb, tc = ticks(a), ticks(b), ticks(c)
+    assert len(ta) == 8 * 250
+    assert ta == tb
+    assert ta != tc
+
+
+def test_summary_has_the_documented_keys(tmp_path):
+    _, s = trial(tmp_path, "k", "--train=2", "--closing=1", "--test=1")
+    for key in ("hal", "mode", "stance", "seed", "duration_s", "fell", "fall_time_s", "wall_s",
+                "realtime_factor", "ticks", "phases", "nrmse", "disturbance", "gait", "interrupted"):
+        assert key in s
+    assert s["hal"] == "ode" and s["mode"] == "trial" and s["stance"] == "pse"
+    assert s["ticks"] == 4 * 250 and s["phases"]["closing"] == [2, 3]
+    assert s["realtime_factor"] > 1
+
+
+@pytest.mark.parametrize("speed", ["0", "0.25"])
+def test_reference_controller_trots(tmp_path, speed):
+    out, s = trial(tmp_path, "trot" + speed, "--mode=target", "--duration=40", "--seed=3", "--speed=" + speed)
+    assert not s["fell"]
+    assert s["gait"]["trotting"]
+    assert abs(s["gait"]["test_freq_hz"] - s["gait"]["target_freq_hz"]) < 0.05 * s["gait"]["target_freq_hz"]
+    log = hyq_log.load_trial(out)
+    z = log["trunk_pos"][:, 2]
+    assert z.min() > 0.45                       # well above the 0.35 m fall line
+    x = log["trunk_pos"][:, 0]
+    # No x position control (the RCF has none): in place the trunk may wander a little; on the
+    # belt (10 m of travel in 40 s) a robot that did not walk would be carried away.
+    assert abs(x[-1] - x[0]) < 3.0
+    # diagonal pairs share their stance flags, the pairs alternate
+    st = log["stance"].astype(int)
+    assert np.mean(st[:, 0] == st[:, 3]) > 0.99 and np.mean(st[:, 1] == st[:, 2]) > 0.99
+    assert np.mean(st[:, 0] & st[:, 1]) < 0.35  # both pairs down only in the overlaps
+
+
+def test_untrained_network_does_not_trot(tmp_path):
+    _, s = trial(tmp_path, "untrained", "--train=0", "--closing=0", "--test=20")
+    assert s["nrmse"]["test"] > 0.08
+    assert not s["gait"]["trotting"]
+
+
+def test_log_is_flushed_while_running(tmp_path):
+    """A trial killed mid-way leaves a log readable up to the last flush."""
+    out = tmp_path / "killed"
+    p = subprocess.Popen([str(CTRL), "--out=%s" % out, "--no-plots", "--quiet", "--mode=target",
+                          "--duration=600"])
+    try:
+        import time
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            f = out / "trial.lcmlog"
+            if f.exists() and f.stat().st_size > 2_000_000:
+                break
+            time.sleep(0.05)
+        p.kill()
+    finally:
+        p.wait()
+    log = hyq_log.read_log(out / "trial.lcmlog")
+    assert log.n_ticks > 1000 and not log.complete
+    assert np.all(np.diff(log["tick"]) == 1)
