@@ -24,7 +24,7 @@ FW_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion $
 # host code (hal/, tools/*.c, tests): C11 with POSIX.
 HOST_CFLAGS := -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) -g $(INC)
 CXXFLAGS := -std=c++17 $(WARN) $(OPT) -g $(INC) -I/usr/include/eigen3
-SIM_LIBS := -lode -lurdfdom_model -lstdc++ -lm
+SIM_LIBS := -lode -lurdfdom_model -lconsole_bridge -lstdc++ -lm
 LCM_LIBS := -llcm
 
 .PHONY: all sim deps venv test test-c test-py bench clean help
@@ -135,7 +135,7 @@ test: test-c test-py
 
 # Each benchmark writes one JSON object into build/bench/; they are merged.
 bench: sim $(BENCH_RUNS)
-	@python3 tools/merge_json.py $(BUILD)/bench.json $(wildcard $(BUILD)/bench/*.json)
+	@python3 tools/merge_json.py $(BUILD)/bench.json $(BUILD)/bench/*.json
 
 clean:
 	rm -rf $(BUILD) $(PROGRAMS)

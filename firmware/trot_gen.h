@@ -35,12 +35,17 @@ typedef struct {
     trot_params_t p;
     float dt;             /* control tick [s] */
     float phase;          /* gait clock in [0, 1), advanced by freq_hz * dt per tick */
-    uint32_t ticks;       /* ticks since start (for the ramp) */
+    uint32_t ticks;       /* ticks since start (for the ramp); saturates, never wraps */
+    float phase_comp;     /* Kahan compensation of the phase accumulator (rounding carried over) */
 } trot_gen_t;
 
 void trot_params_default(trot_params_t *p);
 void trot_gen_init(trot_gen_t *g, const trot_params_t *p, float dt);
 /* Computes the references of the current tick, then advances the clock. */
 void trot_gen_step(trot_gen_t *g, trot_output_t *out);
+/* Advances only the clock by one tick (what trot_gen_step does last). */
+void trot_gen_advance(trot_gen_t *g);
+/* Ramp factor in [0, 1] at the current tick (0 at t = 0, 1 after ramp_s). */
+float trot_gen_ramp(const trot_gen_t *g);
 
 #endif

@@ -20,6 +20,8 @@ typedef struct {
     float ramp_s;                 /* a leg's share ramps over this time at touchdown/lift-off */
     float fz_max;                 /* clamp of a foot's vertical force [N] */
     float mu;                     /* friction coefficient for the tangential clamp */
+    float rpy_des[3];             /* desired roll, pitch, yaw [rad] (default 0) */
+    float g;                      /* gravity [m/s^2] */
 } trunk_params_t;
 
 typedef struct {
@@ -27,11 +29,16 @@ typedef struct {
     float dt;
     float weight[HYQ_NUM_LEGS];   /* 0 swing .. 1 stance, ramped */
     float f_foot[HYQ_NUM_LEGS][3];/* last distributed foot forces, world axes [N] */
+    float w_des[6];               /* last desired wrench [F; T] about the CoM, horizontal axes */
+    int   solve_failed;           /* 1 if the last 6x6 solve was not SPD (torques zeroed) */
 } trunk_ctrl_t;
 
 void trunk_params_default(trunk_params_t *p);
 void trunk_ctrl_init(trunk_ctrl_t *t, const trunk_params_t *p, float dt);
 /* tau_s for all 12 joints (0 for swing legs). */
+/* Standing trunk-origin height: foot-sphere centre depth of the standing pose
+ * plus the foot radius (the default z_des). */
+float trunk_standing_height(void);
 void trunk_ctrl_step(trunk_ctrl_t *t, const hyq_sensors_t *s,
                      const uint8_t stance[HYQ_NUM_LEGS], float tau_s[HYQ_NUM_JOINTS]);
 

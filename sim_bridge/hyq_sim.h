@@ -59,6 +59,26 @@ void hyq_sim_set_trunk_force(hyq_sim_t *sim, const double f_world[3]);
 /* Total mass of the simulated robot [kg] (from the URDF). */
 double hyq_sim_total_mass(const hyq_sim_t *sim);
 
+/* ---- additions (sim_bridge helper): defaults, test rigs, ground truth ---- */
+/* Fills the defaults: dt 0.001 s, 4 substeps (250 Hz), 40 Hz torque loop,
+ * velocity limits on, no noise, no perturbation, no treadmill, seed 1;
+ * urdf_path NULL (the caller sets it). */
+void hyq_sim_config_default(hyq_sim_config_t *cfg);
+/* The standing joint pose the simulator starts from (SRDF "standing"). */
+void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS]);
+/* Places the robot kinematically: trunk frame origin (world), ZYX roll/pitch/yaw,
+ * joint angles; all velocities zero.  The sensor snapshot is refreshed. */
+void hyq_sim_set_pose(hyq_sim_t *sim, const double trunk_pos[3], const double trunk_rpy[3],
+                      const double q[HYQ_SIM_JOINTS]);
+/* 1: weld the trunk to the world where it is now (legs-in-the-air rig); 0: free it. */
+void hyq_sim_fix_trunk(hyq_sim_t *sim, int fixed);
+/* World position of a foot-sphere centre, read from the simulated lower-leg body. */
+void hyq_sim_foot_pos(const hyq_sim_t *sim, int leg, double p_world[3]);
+/* Solver choice.  exact = 0: dWorldQuickStep with `iterations` (<= 0: the
+ * default, 6) -- fast; standing feet creep ~0.5 mm/s.  exact = 1: dWorldStep
+ * (direct LCP) -- no creep, about 3x slower.  See docs/simulator.md. */
+void hyq_sim_set_solver(hyq_sim_t *sim, int exact, int iterations);
+
 #ifdef __cplusplus
 }
 #endif

@@ -146,8 +146,10 @@ double metrics_phase_drift_rad(const trial_metrics_t *m)
 {
     if (m->windows < 2)
         return NAN;
-    /* Positive: the prediction falls behind the target over the window. */
-    return -0.5 * ((m->phase_last[0] - m->phase_first[0]) + (m->phase_last[1] - m->phase_first[1]));
+    /* Change of (predicted - target) phase from the first to the last gait
+     * period; negative: the prediction falls behind the target (tools/hyq_metrics.py
+     * uses the same convention). */
+    return 0.5 * ((m->phase_last[0] - m->phase_first[0]) + (m->phase_last[1] - m->phase_first[1]));
 }
 
 double metrics_swing_fraction(const trial_metrics_t *m)

@@ -1,0 +1,19 @@
+/*
+ * linalg_small.h - fixed-size float32 linear algebra for the trunk controller:
+ * 3x3 rotations and a 6x6 symmetric positive-definite solve (Cholesky).
+ * No heap, no state.
+ */
+#ifndef HYQ_LINALG_SMALL_H
+#define HYQ_LINALG_SMALL_H
+
+/* Solves M x = b for a symmetric positive-definite 6x6 M (only the lower
+ * triangle is read).  Returns 0, or -1 if M is not numerically SPD (x = 0). */
+int spd_solve6(const float M[6][6], const float b[6], float x[6]);
+
+/* R = Rz(yaw) Ry(pitch) Rx(roll): trunk axes to world axes (ZYX Euler). */
+void rot_from_rpy(float roll, float pitch, float yaw, float R[3][3]);
+/* y = R x and y = R^T x (y must not alias x). */
+void mat3_mul_vec(const float R[3][3], const float x[3], float y[3]);
+void mat3_tmul_vec(const float R[3][3], const float x[3], float y[3]);
+
+#endif

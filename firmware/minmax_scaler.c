@@ -1,0 +1,63 @@
+/*
+ * minmax_scaler.c - see minmax_scaler.h for the out-of-range policy.
+ */
+#include "minmax_scaler.h"
+
+#include <errno.h>
+#include <math.h>
+
+/* Ranges narrower than this (in input units) carry no usable information. */
+#define MINMAX_MIN_RANGE 1e-6f
+
+int minmax_init(minmax_scaler_t *s, int channels, float lo, float hi)
+{
+    if (channels < 1 || channels > MINMAX_MAX_CHANNELS || !(lo < hi))
+        return -EINVAL;
+    s->channels = channels;
+    s->lo = lo;
+    s->hi = hi;
+    s->count = 0;
+    for (int i = 0; i < MINMAX_MAX_CHANNELS; i++) {
+        s->min[i] = INFINITY;      /* empty range until the first sample */
+        s->max[i] = -INFINITY;
+    }
+    return 0;
+}
+
+void minmax_fit(minmax_scaler_t *s, const float *x)
+{
+    for (int i = 0; i < s->channels; i++) {
+        if (!isfinite(x[i]))
+            continue;
+        if (x[i] < s->min[i]) s->min[i] = x[i];
+        if (x[i] > s->max[i]) s->max[i] = x[i];
+    }
+    s->count++;
+}
+
+void minmax_transform(const minmax_scaler_t *s, const float *x, float *out)
+{
+    const float mid = 0.5f * (s->lo + s->hi);
+    for (int i = 0; i < s->channels; i++) {
+        float range = s->max[i] - s->min[i];   /* -inf while empty */
+        if (!isfinite(x[i]) || !(range > MINMAX_MIN_RANGE)) {
+            out[i] = mid;
+            continue;
+        }
+        float v = s->lo + (x[i] - s->min[i]) * ((s->hi - s->lo) / range);
+        out[i] = v < s->lo ? s->lo : (v > s->hi ? s->hi : v);
+    }
+}
+
+void minmax_inverse(const minmax_scaler_t *s, const float *xs, float *out)
+{
+    for (int i = 0; i < s->channels; i++) {
+        float range = s->max[i] - s->min[i];
+        if (!(range > MINMAX_MIN_RANGE)) {
+            /* Degenerate channel: the only value ever seen (or 0 if none). */
+            out[i] = isfinite(s->min[i]) ? s->min[i] : 0.0f;
+            continue;
+        }
+        out[i] = s->min[i] + (xs[i] - s->lo) * (range / (s->hi - s->lo));
+    }
+}

@@ -1,0 +1,479 @@
+/*
+ * hyq_sim.cpp - the ODE-simulated HyQ behind the C API of hyq_sim.h.
+ *
+ * Model from the URDF (sim_model.cpp), actuators (sim_actuator.hpp), own RNG
+ * (sim_rng.hpp).  Collision is done by direct dCollide() calls against the
+ * ground plane (no space, no self-collision): cheap and in a fixed order, which
+ * keeps runs bit-identical.  Documentation: docs/simulator.md.
+ *
+ * Not thread-safe across threads (ODE's global random seed is swapped in and
+ * out around every step so that several instances in one thread stay
+ * independent and deterministic).
+ */
+#include "hyq_sim.h"
+#include "sim_actuator.hpp"
+#include "sim_model.hpp"
+#include "sim_rng.hpp"
+
+#include <ode/ode.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <string>
+
+using hyqsim::kBodies;
+using hyqsim::kJoints;
+using hyqsim::kLegs;
+
+namespace {
+
+/* Standing pose: SRDF "standing" of hyq_description (hyq-model.md section 6).
+ * Not in the URDF, hence named constants here. Per leg HAA, HFE, KFE. */
+constexpr double kStandHAA = -0.2;
+constexpr double kStandHFEFront = 0.75, kStandHFEHind = -0.75;
+constexpr double kStandKFEFront = -1.5, kStandKFEHind = 1.5;
+
+constexpr double kGravity = 9.81;            /* m/s^2 */
+
+/* Ground contact as a spring-damper through ODE's ERP/CFM (hyq-model.md
+ * section 13.2): the Gazebo HyQ values, stable at 1 ms with QuickStep.
+ * mu 0.8 = Gazebo ground (the min of ground 0.8 and foot 1.0). */
+constexpr double kContactStiffness = 1e6;    /* N/m */
+constexpr double kContactDamping = 100.0;    /* N s/m */
+constexpr double kFriction = 0.8;
+
+/* Solver: dWorldQuickStep (projected Gauss-Seidel).  The heavy trunk on light
+ * legs converges slowly; measured against the exact dWorldStep (standing,
+ * stepping in place, drops, pushes: docs/simulator.md) 4-12 iterations behave
+ * alike with plain Gauss-Seidel (SOR factor 1.0), while ODE's default
+ * over-relaxation 1.3 collapses the standing robot below ~10 iterations.
+ * The fixed per-step cost (~10 us) dominates, each iteration adds ~1.4 us. */
+constexpr int kQuickStepIterations = 6;
+constexpr double kQuickStepSOR = 1.0;
+constexpr double kJointERP = 0.2;
+constexpr double kJointCFM = 1e-9;
+
+/* Trunk collision box: the URDF trunk collision is a mesh we do not have.
+ * Torso of the HyQ manual (1.0 m long, 0.18 m high, bottom 0.085 m below the
+ * trunk origin), 0.26 m wide between the 0.34 m top and 0.18 m bottom of its
+ * trapezoid section (hyq-model.md sections 2 and 13.3). Only for falls. */
+constexpr double kTrunkBoxSize[3] = {1.0, 0.26, 0.18};
+constexpr double kTrunkBoxCentre[3] = {0.0, 0.0, 0.005};
+
+/* Contact points kept per geom and step. */
+constexpr int kShankContacts = 2;
+constexpr int kTrunkContacts = 4;
+
+void set_err(char *err, size_t len, const std::string &msg)
+{
+    if (err && len > 0) std::snprintf(err, len, "%s", msg.c_str());
+}
+
+Eigen::Matrix3d rpy_to_matrix(const double rpy[3])
+{
+    return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX())).toRotationMatrix();
+}
+
+void to_ode(const Eigen::Matrix3d &R, dMatrix3 out)
+{
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) out[4 * r + c] = R(r, c);
+        out[4 * r + 3] = 0.0;
+    }
+}
+
+Eigen::Matrix3d from_ode(const dReal *R)
+{
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m(r, c) = R[4 * r + c];
+    return m;
+}
+
+} // namespace
+
+struct hyq_sim {
+    hyq_sim_config_t cfg{};
+    std::string urdf_path;
+    hyqsim::RobotModel model;
+
+    dWorldID world = nullptr;
+    dJointGroupID contacts = nullptr;
+    dBodyID body[kBodies] = {};
+    dJointID hinge[kJoints] = {};
+    dJointID weld = nullptr;
+    dGeomID ground = nullptr;
+    dGeomID foot[kLegs] = {};
+    dGeomID shank[kLegs] = {};
+    dGeomID trunk_box = nullptr;
+    dJointFeedback foot_fb[kLegs]{};
+    bool foot_touch[kLegs] = {};
+    bool ode_initialised = false;
+    bool exact_solver = false;
+
+    dReal soft_erp = 0, soft_cfm = 0;
+    hyqsim::ActuatorModel act[kJoints];
+    double tau_cmd[kJoints] = {};
+    double tau_applied[kJoints] = {};
+    double f_ext[3] = {};
+
+    hyqsim::Rng rng;
+    unsigned long ode_seed = 0;
+    uint64_t steps = 0;
+    double grf_sum[kLegs] = {};
+    hyq_sim_state_t snap{};
+
+    ~hyq_sim();
+};
+
+hyq_sim::~hyq_sim()
+{
+    for (dGeomID g : foot) if (g) dGeomDestroy(g);
+    for (dGeomID g : shank) if (g) dGeomDestroy(g);
+    if (trunk_box) dGeomDestroy(trunk_box);
+    if (ground) dGeomDestroy(ground);
+    if (contacts) dJointGroupDestroy(contacts);
+    if (world) dWorldDestroy(world);    /* also destroys bodies and joints */
+    if (ode_initialised) dCloseODE();
+}
+
+namespace {
+
+const char *config_error(const hyq_sim_config_t *c)
+{
+    if (!c) return "no configuration";
+    if (!c->urdf_path || !c->urdf_path[0]) return "no URDF path";
+    if (!(c->physics_dt > 0.0) || !std::isfinite(c->physics_dt)) return "physics_dt must be > 0";
+    if (c->substeps < 1) return "substeps must be >= 1";
+    if (!(c->grf_noise_std >= 0.0) || !std::isfinite(c->grf_noise_std)) return "grf_noise_std must be >= 0";
+    if (!(c->encoder_noise_std >= 0.0) || !std::isfinite(c->encoder_noise_std))
+        return "encoder_noise_std must be >= 0";
+    if (!(c->init_perturb >= 0.0) || !std::isfinite(c->init_perturb)) return "init_perturb must be >= 0";
+    if (!std::isfinite(c->treadmill_speed)) return "treadmill_speed must be finite";
+    if (std::isnan(c->torque_bandwidth_hz)) return "torque_bandwidth_hz is NaN";
+    return nullptr;
+}
+
+/* Sensor snapshot at the end of a tick; noise drawn here so that reading is const. */
+void take_snapshot(hyq_sim *s, int substeps_done)
+{
+    hyq_sim_state_t &o = s->snap;
+    o.t = (double)s->steps * s->cfg.physics_dt;
+    for (int j = 0; j < kJoints; ++j) {
+        o.q[j] = dJointGetHingeAngle(s->hinge[j]) + s->cfg.encoder_noise_std * s->rng.gauss();
+        o.qd[j] = dJointGetHingeAngleRate(s->hinge[j]);
+        o.tau_applied[j] = s->tau_applied[j];
+    }
+    for (int l = 0; l < kLegs; ++l) {
+        o.grf_true[l] = substeps_done > 0 ? s->grf_sum[l] / substeps_done : 0.0;
+        o.grf[l] = o.grf_true[l] + s->cfg.grf_noise_std * s->rng.gauss();
+        s->grf_sum[l] = 0.0;
+    }
+    dBodyID tb = s->body[0];
+    const Eigen::Vector3d &com = s->model.bodies[0].com;
+    dVector3 p, v, w;
+    dBodyGetRelPointPos(tb, -com.x(), -com.y(), -com.z(), p);
+    dBodyGetRelPointVel(tb, -com.x(), -com.y(), -com.z(), v);
+    const dReal *wa = dBodyGetAngularVel(tb);
+    dBodyVectorFromWorld(tb, wa[0], wa[1], wa[2], w);
+    Eigen::Matrix3d R = from_ode(dBodyGetRotation(tb));
+    for (int k = 0; k < 3; ++k) {
+        o.trunk_pos[k] = p[k];
+        o.trunk_vel[k] = v[k];
+        o.trunk_omega[k] = w[k];
+    }
+    o.trunk_rpy[0] = std::atan2(R(2, 1), R(2, 2));
+    o.trunk_rpy[1] = std::asin(std::fmax(-1.0, std::fmin(1.0, -R(2, 0))));
+    o.trunk_rpy[2] = std::atan2(R(1, 0), R(0, 0));
+}
+
+void place_bodies(hyq_sim *s, const Eigen::Isometry3d &trunk, const double q[kJoints])
+{
+    Eigen::Isometry3d frames[kBodies];
+    hyqsim::body_frames(s->model, trunk, q, frames);
+    for (int b = 0; b < kBodies; ++b) {
+        Eigen::Vector3d c = frames[b] * s->model.bodies[b].com;
+        dMatrix3 R;
+        to_ode(frames[b].linear(), R);
+        dBodySetPosition(s->body[b], c.x(), c.y(), c.z());
+        dBodySetRotation(s->body[b], R);
+        dBodySetLinearVel(s->body[b], 0, 0, 0);
+        dBodySetAngularVel(s->body[b], 0, 0, 0);
+    }
+}
+
+void setup_surface(const hyq_sim *s, dContact &c)
+{
+    c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1;
+    c.surface.mu = kFriction;
+    c.surface.soft_erp = s->soft_erp;
+    c.surface.soft_cfm = s->soft_cfm;
+    /* Friction directions fixed to world x / y (fdir1 must lie in the plane). */
+    c.fdir1[0] = 1.0; c.fdir1[1] = 0.0; c.fdir1[2] = 0.0;
+    if (s->cfg.treadmill_speed != 0.0) {
+        /* ODE keeps (v_body1 - v_body2) . fdir1 = motion1 at the contact; body1
+         * is the robot, body2 the static world: a foot at rest on the belt
+         * moves with it, toward -x. */
+        c.surface.mode |= dContactMotion1;
+        c.surface.motion1 = -s->cfg.treadmill_speed;
+    }
+}
+
+/* Up to max_contacts contacts between a robot geom and the ground. */
+int add_contacts(hyq_sim *s, dGeomID g, int max_contacts, dJointFeedback *fb)
+{
+    dContact c[kTrunkContacts];
+    int n = dCollide(g, s->ground, max_contacts, &c[0].geom, sizeof(dContact));
+    for (int i = 0; i < n; ++i) {
+        setup_surface(s, c[i]);
+        dJointID j = dJointCreateContact(s->world, s->contacts, &c[i]);
+        dJointAttach(j, dGeomGetBody(g), nullptr);
+        if (fb) dJointSetFeedback(j, fb);
+    }
+    return n;
+}
+
+void physics_step(hyq_sim *s)
+{
+    dJointGroupEmpty(s->contacts);
+    for (int l = 0; l < kLegs; ++l) {
+        s->foot_touch[l] = add_contacts(s, s->foot[l], 1, &s->foot_fb[l]) > 0;
+        if (s->shank[l]) add_contacts(s, s->shank[l], kShankContacts, nullptr);
+    }
+    add_contacts(s, s->trunk_box, kTrunkContacts, nullptr);
+
+    for (int j = 0; j < kJoints; ++j) {
+        const double qd = dJointGetHingeAngleRate(s->hinge[j]);
+        const double tau = s->act[j].step(s->tau_cmd[j], qd);
+        s->tau_applied[j] = tau;
+        dJointAddHingeTorque(s->hinge[j], tau - s->model.joints[j].damping * qd);
+    }
+    dBodyAddForce(s->body[0], s->f_ext[0], s->f_ext[1], s->f_ext[2]);
+
+    dRandSetSeed(s->ode_seed);
+    if (s->exact_solver)
+        dWorldStep(s->world, s->cfg.physics_dt);
+    else
+        dWorldQuickStep(s->world, s->cfg.physics_dt);
+    s->ode_seed = dRandGetSeed();
+    ++s->steps;
+
+    for (int l = 0; l < kLegs; ++l)
+        if (s->foot_touch[l]) s->grf_sum[l] += std::fmax(0.0, s->foot_fb[l].f1[2]);
+}
+
+dGeomID attach_geom(hyq_sim *s, dGeomID g, int body, const Eigen::Isometry3d &pose)
+{
+    dGeomSetBody(g, s->body[body]);
+    Eigen::Vector3d off = pose.translation() - s->model.bodies[body].com;
+    dGeomSetOffsetPosition(g, off.x(), off.y(), off.z());
+    dMatrix3 R;
+    to_ode(pose.linear(), R);
+    dGeomSetOffsetRotation(g, R);
+    return g;
+}
+
+bool build_world(hyq_sim *s, std::string &err)
+{
+    if (!dInitODE2(0)) { err = "ODE initialisation failed"; return false; }
+    s->ode_initialised = true;
+    s->world = dWorldCreate();
+    s->contacts = dJointGroupCreate(0);
+    dWorldSetGravity(s->world, 0, 0, -kGravity);
+    dWorldSetERP(s->world, kJointERP);
+    dWorldSetCFM(s->world, kJointCFM);
+    dWorldSetQuickStepNumIterations(s->world, kQuickStepIterations);
+    dWorldSetQuickStepW(s->world, kQuickStepSOR);
+    dWorldSetContactSurfaceLayer(s->world, 0.0);  /* keep the contact a pure spring-damper */
+    dWorldSetAutoDisableFlag(s->world, 0);
+
+    const double h = s->cfg.physics_dt;
+    s->soft_erp = h * kContactStiffness / (h * kContactStiffness + kContactDamping);
+    s->soft_cfm = 1.0 / (h * kContactStiffness + kContactDamping);
+
+    /* Bodies at q = 0 (trunk at the origin): the hinges take this as angle 0. */
+    const double q0[kJoints] = {};
+    for (int b = 0; b < kBodies; ++b) {
+        const hyqsim::BodyDesc &bd = s->model.bodies[b];
+        s->body[b] = dBodyCreate(s->world);
+        dMass m;
+        dMassSetParameters(&m, bd.mass, 0, 0, 0, bd.inertia(0, 0), bd.inertia(1, 1), bd.inertia(2, 2),
+                           bd.inertia(0, 1), bd.inertia(0, 2), bd.inertia(1, 2));
+        if (!dMassCheck(&m)) { err = "ODE rejects the mass of link " + bd.link; return false; }
+        dBodySetMass(s->body[b], &m);
+    }
+    place_bodies(s, Eigen::Isometry3d::Identity(), q0);
+
+    Eigen::Isometry3d frames[kBodies];
+    hyqsim::body_frames(s->model, Eigen::Isometry3d::Identity(), q0, frames);
+    for (int j = 0; j < kJoints; ++j) {
+        const hyqsim::JointDesc &jd = s->model.joints[j];
+        dJointID hj = dJointCreateHinge(s->world, nullptr);
+        /* body1 = child, body2 = parent: positive angle and torque turn the
+         * child about +axis relative to the parent, as in the URDF. */
+        dJointAttach(hj, s->body[jd.child], s->body[jd.parent]);
+        const Eigen::Vector3d a = frames[jd.child].translation();
+        const Eigen::Vector3d ax = frames[jd.child].linear() * jd.axis;
+        dJointSetHingeAnchor(hj, a.x(), a.y(), a.z());
+        dJointSetHingeAxis(hj, ax.x(), ax.y(), ax.z());
+        dJointSetHingeParam(hj, dParamLoStop, jd.lower);
+        dJointSetHingeParam(hj, dParamHiStop, jd.upper);
+        s->hinge[j] = hj;
+        s->act[j].init(s->cfg.torque_bandwidth_hz, h, jd.effort, s->cfg.velocity_limits ? jd.velocity : 0.0);
+    }
+
+    s->ground = dCreatePlane(nullptr, 0, 0, 1, 0);
+    for (int l = 0; l < kLegs; ++l) {
+        const hyqsim::ShapeDesc &f = s->model.foot[l];
+        s->foot[l] = attach_geom(s, dCreateSphere(nullptr, f.radius), f.body, f.pose);
+        const hyqsim::ShapeDesc &c = s->model.shank[l];
+        if (c.radius > 0.0 && c.length > 0.0)
+            s->shank[l] = attach_geom(s, dCreateCylinder(nullptr, c.radius, c.length), c.body, c.pose);
+    }
+    Eigen::Isometry3d box = Eigen::Isometry3d::Identity();
+    box.translation() = Eigen::Vector3d(kTrunkBoxCentre[0], kTrunkBoxCentre[1], kTrunkBoxCentre[2]);
+    s->trunk_box = attach_geom(s, dCreateBox(nullptr, kTrunkBoxSize[0], kTrunkBoxSize[1], kTrunkBoxSize[2]), 0, box);
+    return true;
+}
+
+/* Trunk height at which the lowest foot sphere just touches z = 0 (level trunk). */
+double standing_height(const hyq_sim *s, const double q[kJoints])
+{
+    Eigen::Isometry3d frames[kBodies];
+    hyqsim::body_frames(s->model, Eigen::Isometry3d::Identity(), q, frames);
+    double lowest = 0.0;
+    for (int l = 0; l < kLegs; ++l) {
+        const hyqsim::ShapeDesc &f = s->model.foot[l];
+        const double z = (frames[f.body] * f.pose).translation().z() - f.radius;
+        if (l == 0 || z < lowest) lowest = z;
+    }
+    return -lowest;
+}
+
+} // namespace
+
+extern "C" {
+
+void hyq_sim_config_default(hyq_sim_config_t *cfg)
+{
+    std::memset(cfg, 0, sizeof *cfg);
+    cfg->seed = 1;
+    cfg->physics_dt = 0.001;
+    cfg->substeps = 4;
+    cfg->torque_bandwidth_hz = 40.0;
+    cfg->velocity_limits = 1;
+}
+
+void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS])
+{
+    for (int l = 0; l < kLegs; ++l) {
+        const bool front = l < 2;   /* LF, RF, LH, RH */
+        q[3 * l + 0] = kStandHAA;
+        q[3 * l + 1] = front ? kStandHFEFront : kStandHFEHind;
+        q[3 * l + 2] = front ? kStandKFEFront : kStandKFEHind;
+    }
+}
+
+hyq_sim_t *hyq_sim_create(const hyq_sim_config_t *cfg, char *err, size_t errlen)
+{
+    if (const char *why = config_error(cfg)) { set_err(err, errlen, std::string("hyq_sim: ") + why); return nullptr; }
+    hyq_sim *s = new (std::nothrow) hyq_sim;
+    if (!s) { set_err(err, errlen, "hyq_sim: out of memory"); return nullptr; }
+    s->cfg = *cfg;
+    s->urdf_path = cfg->urdf_path;
+    s->cfg.urdf_path = s->urdf_path.c_str();
+    std::string why;
+    try {
+        if (!hyqsim::load_robot_model(s->urdf_path, s->model, why) || !build_world(s, why)) {
+            set_err(err, errlen, "hyq_sim: " + why);
+            delete s;
+            return nullptr;
+        }
+    } catch (const std::exception &e) {
+        set_err(err, errlen, std::string("hyq_sim: ") + e.what());
+        delete s;
+        return nullptr;
+    }
+
+    s->rng.reseed(cfg->seed);
+    s->ode_seed = (unsigned long)(s->rng.next_u64() >> 1);
+    double q[kJoints];
+    hyq_sim_standing_pose(q);
+    for (int j = 0; j < kJoints; ++j) {
+        const hyqsim::JointDesc &jd = s->model.joints[j];
+        q[j] = std::fmin(jd.upper, std::fmax(jd.lower, q[j] + cfg->init_perturb * s->rng.uniform_pm1()));
+    }
+    const double pos[3] = {0.0, 0.0, standing_height(s, q)};
+    const double rpy[3] = {0.0, 0.0, 0.0};
+    hyq_sim_set_pose(s, pos, rpy, q);
+    if (err && errlen) err[0] = '\0';
+    return s;
+}
+
+void hyq_sim_destroy(hyq_sim_t *sim) { delete sim; }
+
+void hyq_sim_set_torque(hyq_sim_t *sim, const double tau_cmd[HYQ_SIM_JOINTS])
+{
+    for (int j = 0; j < kJoints; ++j) sim->tau_cmd[j] = tau_cmd[j];
+}
+
+void hyq_sim_step_tick(hyq_sim_t *sim)
+{
+    for (int k = 0; k < sim->cfg.substeps; ++k) physics_step(sim);
+    take_snapshot(sim, sim->cfg.substeps);
+}
+
+void hyq_sim_read(const hyq_sim_t *sim, hyq_sim_state_t *out) { *out = sim->snap; }
+
+void hyq_sim_set_trunk_force(hyq_sim_t *sim, const double f_world[3])
+{
+    for (int k = 0; k < 3; ++k) sim->f_ext[k] = f_world[k];
+}
+
+double hyq_sim_total_mass(const hyq_sim_t *sim) { return sim->model.total_mass; }
+
+void hyq_sim_set_pose(hyq_sim_t *sim, const double trunk_pos[3], const double trunk_rpy[3],
+                      const double q[HYQ_SIM_JOINTS])
+{
+    Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+    trunk.linear() = rpy_to_matrix(trunk_rpy);
+    trunk.translation() = Eigen::Vector3d(trunk_pos[0], trunk_pos[1], trunk_pos[2]);
+    place_bodies(sim, trunk, q);
+    if (sim->weld) dJointSetFixed(sim->weld);
+    for (double &g : sim->grf_sum) g = 0.0;
+    take_snapshot(sim, 0);
+}
+
+void hyq_sim_fix_trunk(hyq_sim_t *sim, int fixed)
+{
+    if (fixed && !sim->weld) {
+        sim->weld = dJointCreateFixed(sim->world, nullptr);
+        dJointAttach(sim->weld, sim->body[0], nullptr);
+        dJointSetFixed(sim->weld);
+    } else if (!fixed && sim->weld) {
+        dJointDestroy(sim->weld);
+        sim->weld = nullptr;
+    }
+}
+
+void hyq_sim_foot_pos(const hyq_sim_t *sim, int leg, double p_world[3])
+{
+    if (leg < 0 || leg >= kLegs) { p_world[0] = p_world[1] = p_world[2] = NAN; return; }
+    const hyqsim::ShapeDesc &f = sim->model.foot[leg];
+    const Eigen::Vector3d c = f.pose.translation() - sim->model.bodies[f.body].com;
+    dVector3 p;
+    dBodyGetRelPointPos(sim->body[f.body], c.x(), c.y(), c.z(), p);
+    for (int k = 0; k < 3; ++k) p_world[k] = p[k];
+}
+
+void hyq_sim_set_solver(hyq_sim_t *sim, int exact, int iterations)
+{
+    sim->exact_solver = exact != 0;
+    dWorldSetQuickStepNumIterations(sim->world, iterations > 0 ? iterations : kQuickStepIterations);
+}
+
+} // extern "C"

@@ -1,0 +1,102 @@
+/*
+ * csv_reader.c - see csv_reader.h.  Comma separated, no quoting (the file
+ * only holds numbers), surrounding blanks and CR tolerated, empty lines skipped.
+ */
+#include "csv_reader.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static char *trim(char *s)
+{
+    while (*s == ' ' || *s == '\t') s++;
+    char *e = s + strlen(s);
+    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n')) *--e = '\0';
+    return s;
+}
+
+/* Split line in place at commas into at most CSV_MAX_COLS fields; returns the count or -1. */
+static int split(char *line, char **f)
+{
+    int n = 0;
+    for (char *p = line;; ) {
+        if (n == CSV_MAX_COLS) return -1;
+        char *c = strchr(p, ',');
+        if (c) *c = '\0';
+        f[n++] = trim(p);
+        if (!c) return n;
+        p = c + 1;
+    }
+}
+
+int csv_read(FILE *in, const char *const *names, int ncols, csv_table_t *t,
+             char *err, size_t errlen)
+{
+    char *line = NULL, *f[CSV_MAX_COLS];
+    size_t cap = 0;
+    long lineno = 0, alloc = 0;
+    int map[CSV_MAX_COLS], nfile = 0, status = -1;
+    t->ncols = ncols;
+    t->data = NULL;
+    t->rows = 0;
+
+    while (getline(&line, &cap, in) >= 0) {
+        lineno++;
+        char *s = trim(line);
+        if (*s == '\0')
+            continue;
+        if (nfile == 0) {                          /* header */
+            nfile = split(s, f);
+            if (nfile < 0) { snprintf(err, errlen, "line %ld: more than %d columns", lineno, CSV_MAX_COLS); goto out; }
+            for (int c = 0; c < ncols; c++) {
+                map[c] = -1;
+                for (int k = 0; k < nfile; k++)
+                    if (strcmp(f[k], names[c]) == 0) map[c] = k;
+                if (map[c] < 0) { snprintf(err, errlen, "line %ld: header has no column '%s'", lineno, names[c]); goto out; }
+            }
+            continue;
+        }
+        int n = split(s, f);
+        if (n != nfile) {
+            snprintf(err, errlen, "line %ld: %d fields, the header has %d", lineno, n < 0 ? CSV_MAX_COLS : n, nfile);
+            goto out;
+        }
+        if (t->rows == alloc) {
+            alloc = alloc ? 2 * alloc : 4096;
+            double *d = realloc(t->data, (size_t)alloc * (size_t)ncols * sizeof *d);
+            if (!d) { snprintf(err, errlen, "line %ld: out of memory", lineno); goto out; }
+            t->data = d;
+        }
+        for (int c = 0; c < ncols; c++) {
+            const char *txt = f[map[c]];
+            char *end;
+            errno = 0;
+            double v = strtod(txt, &end);
+            if (*txt == '\0' || *end != '\0') {
+                snprintf(err, errlen, "line %ld: column '%s': not a number: '%.40s'", lineno, names[c], txt);
+                goto out;
+            }
+            if (!isfinite(v)) {
+                snprintf(err, errlen, "line %ld: column '%s': not finite: '%.40s'", lineno, names[c], txt);
+                goto out;
+            }
+            t->data[t->rows * ncols + c] = v;
+        }
+        t->rows++;
+    }
+    if (nfile == 0) { snprintf(err, errlen, "line %ld: no header", lineno + 1); goto out; }
+    status = 0;
+out:
+    free(line);
+    if (status != 0) csv_free(t);
+    return status;
+}
+
+void csv_free(csv_table_t *t)
+{
+    free(t->data);
+    t->data = NULL;
+    t->rows = 0;
+}

@@ -1,0 +1,394 @@
+#!/usr/bin/env python3
+"""Read a HyQ trial log (LCM event log written by hyq_ctrl) into numpy arrays.
+
+A log DIR/trial.lcmlog holds, on three channels:
+  HYQ_TRIAL    one hyq.trial_t at the start, json = the trial options
+  HYQ_TICK     one hyq.tick_t per 250 Hz control tick
+  HYQ_SUMMARY  one hyq.trial_t at the end, json = summary.json
+A log cut short (process killed) is read up to its last complete event and
+flagged `truncated`; a log without HYQ_SUMMARY is flagged `complete = False`.
+
+Usage:
+  hyq_log.py LOG --info            what is in the log (LOG = file or trial dir)
+  hyq_log.py LOG --csv OUT.csv     every tick as a CSV row, with a header
+Exit status: 0 ok, 2 bad input (missing file, not a HyQ log, bad option).
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import struct
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+LCM_PY_DIR = REPO_ROOT / "build" / "gen" / "lcm" / "py"
+TICK_LCM = REPO_ROOT / "hal" / "lcmtypes" / "hyq_tick_t.lcm"
+LOG_NAME = "trial.lcmlog"
+SUMMARY_NAME = "summary.json"
+CH_TRIAL, CH_TICK, CH_SUMMARY = "HYQ_TRIAL", "HYQ_TICK", "HYQ_SUMMARY"
+TICK_HZ = 250.0
+
+LEGS = ("LF", "RF", "LH", "RH")
+JOINTS = ("HAA", "HFE", "KFE")
+JOINT_NAMES = tuple("%s_%s" % (l, j) for l in LEGS for j in JOINTS)
+# Network order of hyq_tick_t.lcm: HFE, KFE of LF, RF, LH, RH (positions, then speeds).
+NET_JOINT_INDEX = tuple(3 * leg + j for leg in range(4) for j in (1, 2))
+NET_NAMES = tuple(JOINT_NAMES[i] for i in NET_JOINT_INDEX)
+PHASES = ("train", "closing", "test")
+
+_LCM_NUMPY = {"int8_t": "i1", "int16_t": ">i2", "int32_t": ">i4", "int64_t": ">i8",
+              "float": ">f4", "double": ">f8", "boolean": "i1", "byte": "u1"}
+
+
+class LogError(Exception):
+    """A log or summary that cannot be used (missing, not a HyQ log, unreadable)."""
+
+
+def lcm_types():
+    """The generated Python LCM package `hyq` (build/gen/lcm/py, from `make build/gen/lcm/.ok`)."""
+    if not (LCM_PY_DIR / "hyq" / "__init__.py").exists():
+        raise LogError("generated LCM types missing in %s: run `make build/gen/lcm/.ok`" % LCM_PY_DIR)
+    if str(LCM_PY_DIR) not in sys.path:
+        sys.path.insert(0, str(LCM_PY_DIR))
+    import hyq  # noqa: E402  (path set just above)
+    return hyq
+
+
+def tick_fields(lcm_file=TICK_LCM):
+    """[(name, lcm_type, count)] in declaration order, parsed from the .lcm file so the
+    fast numpy decoder below never carries a hand-typed copy of the layout."""
+    text = re.sub(r"//[^\n]*", "", Path(lcm_file).read_text())
+    body = text[text.index("{") + 1:text.rindex("}")]
+    fields = []
+    for m in re.finditer(r"(\w+)\s+(\w+)\s*(?:\[\s*(\d+)\s*\])?\s*;", body):
+        typ, name, n = m.group(1), m.group(2), int(m.group(3) or 1)
+        if typ not in _LCM_NUMPY:
+            raise LogError("tick_t field %s has type %s, not fixed size" % (name, typ))
+        fields.append((name, typ, n))
+    return fields
+
+
+def tick_dtype():
+    """Big-endian structured dtype of one encoded tick_t (after its 8-byte fingerprint)."""
+    return np.dtype([(n, _LCM_NUMPY[t], (c,)) if c > 1 else (n, _LCM_NUMPY[t])
+                     for n, t, c in tick_fields()])
+
+
+@dataclass
+class TrialLog:
+    path: str
+    options: dict = None          # HYQ_TRIAL json (None if absent)
+    summary: dict = None          # summary.json, or HYQ_SUMMARY json
+    ticks: dict = field(default_factory=dict)   # field -> array (N,) or (N, k), native order
+    n_ticks: int = 0
+    truncated: bool = False       # the file ends inside an event
+    complete: bool = False        # a HYQ_SUMMARY event was found
+    bad_events: int = 0           # undecodable events before the end (corruption)
+    channels: dict = field(default_factory=dict)  # channel -> event count
+    size_bytes: int = 0
+
+    def __getitem__(self, name):
+        return self.ticks[name]
+
+    @property
+    def t(self):
+        return self.ticks["t"]
+
+    @property
+    def mode(self):
+        for src in (self.summary, self.options):
+            if src and "mode" in src:
+                return src["mode"]
+        return "trial" if self.n_ticks and np.any(self.ticks["y_pred"] != 0) else "target"
+
+    @property
+    def has_network(self):
+        return self.mode == "trial" and self.n_ticks > 0
+
+    def y_target(self):
+        """(N, 16) learning target in network order: HFE/KFE positions, then speeds."""
+        idx = list(NET_JOINT_INDEX)
+        return np.hstack([self.ticks["q_target"][:, idx], self.ticks["qd_target"][:, idx]])
+
+    def status_line(self):
+        parts = ["%d ticks" % self.n_ticks]
+        if self.n_ticks:
+            parts.append("t %.3f..%.3f s" % (self.t[0], self.t[-1]))
+        if self.truncated:
+            parts.append("TRUNCATED (read up to the last complete event)")
+        elif not self.complete:
+            parts.append("no HYQ_SUMMARY (trial did not finish)")
+        if self.bad_events:
+            parts.append("%d corrupt events skipped" % self.bad_events)
+        return ", ".join(parts)
+
+
+_SYNC = 0xEDA1DA01
+_HDR = struct.Struct(">IqqII")   # sync, event number, timestamp [us], channel length, data length
+
+
+def iter_events(path, progress=None):
+    """Frame the LCM event-log format ourselves (the lcm binding silently drops or
+    returns a half-written last event, so it cannot tell a truncated log apart).
+    Returns ([(channel, data)], truncated, resyncs); garbage between events is
+    skipped by searching the next sync word, as liblcm does, and counted."""
+    buf = Path(path).read_bytes()
+    n, pos, out, resyncs, truncated = len(buf), 0, [], 0, False
+    sync = struct.pack(">I", _SYNC)
+    while pos < n:
+        if n - pos < _HDR.size:
+            truncated = True
+            break
+        magic, _num, _ts, clen, dlen = _HDR.unpack_from(buf, pos)
+        if magic != _SYNC or clen > 4096:
+            nxt = buf.find(sync, pos + 1)
+            resyncs += 1
+            if nxt < 0:
+                break
+            pos = nxt
+            continue
+        stop = pos + _HDR.size + clen + dlen
+        if stop > n:
+            truncated = True
+            break
+        c0 = pos + _HDR.size
+        out.append((buf[c0:c0 + clen].decode("utf-8", "replace"), buf[c0 + clen:stop]))
+        pos = stop
+        if progress is not None and len(out) % 2000 == 0:
+            progress(pos, n)
+    return out, truncated, resyncs
+
+
+def _decode_json(hyq, data, channel):
+    msg = hyq.trial_t.decode(data)
+    try:
+        return json.loads(msg.json)
+    except ValueError as e:
+        raise LogError("%s json does not parse: %s" % (channel, e))
+
+
+def read_log(path, progress=None):
+    """Load an LCM trial log. Raises LogError if it is missing or not a HyQ log."""
+    hyq = lcm_types()
+    path = str(path)
+    if os.path.isdir(path):
+        path = os.path.join(path, LOG_NAME)
+    if not os.path.isfile(path):
+        raise LogError("no such log: %s" % path)
+    out = TrialLog(path=path, size_bytes=os.path.getsize(path))
+    if out.size_bytes == 0:
+        raise LogError("empty log: %s" % path)
+    dt = tick_dtype()
+    fp = hyq.tick_t._get_packed_fingerprint()
+    tick_len = len(fp) + dt.itemsize
+    chunks, pending_bad = [], 0
+    n_events = 0
+    events, out.truncated, resyncs = iter_events(path, progress)
+    for channel, data in events:
+        n_events += 1
+        out.channels[channel] = out.channels.get(channel, 0) + 1
+        try:
+            if channel == CH_TICK:
+                if len(data) != tick_len or data[:len(fp)] != fp:
+                    raise ValueError("tick size/fingerprint")
+                chunks.append(data[len(fp):])
+            elif channel == CH_TRIAL:
+                out.options = _decode_json(hyq, data, channel)
+            elif channel == CH_SUMMARY:
+                out.summary = _decode_json(hyq, data, channel)
+                out.complete = True
+        except (ValueError, struct.error, LogError):
+            out.bad_events += 1
+    out.bad_events += resyncs
+    if n_events == 0 or not (out.channels.get(CH_TICK) or out.options or out.summary):
+        raise LogError("%s is not a HyQ trial log (no HYQ_TRIAL/HYQ_TICK/HYQ_SUMMARY event)" % path)
+    raw = np.frombuffer(b"".join(chunks), dtype=dt)
+    out.n_ticks = len(raw)
+    for name in dt.names:
+        col = raw[name]
+        out.ticks[name] = col.astype(col.dtype.newbyteorder("="))
+    return out
+
+
+def load_summary(trial_dir):
+    """summary.json of a trial dir as a dict. Raises LogError if missing or invalid."""
+    p = os.path.join(str(trial_dir), SUMMARY_NAME)
+    if not os.path.isfile(p):
+        raise LogError("no %s in %s" % (SUMMARY_NAME, trial_dir))
+    try:
+        with open(p) as f:
+            s = json.load(f)
+    except ValueError as e:
+        raise LogError("%s does not parse: %s" % (p, e))
+    if not isinstance(s, dict):
+        raise LogError("%s is not a JSON object" % p)
+    return s
+
+
+def load_trial(path, progress=None):
+    """A trial dir (or a log file): the log, with summary.json preferred over HYQ_SUMMARY."""
+    log = read_log(path, progress=progress)
+    d = os.path.dirname(log.path)
+    if os.path.isfile(os.path.join(d, SUMMARY_NAME)):
+        log.summary = load_summary(d)
+    return log
+
+
+# ----------------------------------------------------------------- writing (tests, tools)
+def make_tick(**fields):
+    """A hyq.tick_t with the given fields (arrays are converted to lists)."""
+    msg = lcm_types().tick_t()
+    for k, v in fields.items():
+        if not hasattr(msg, k):
+            raise KeyError("tick_t has no field %r" % k)
+        if isinstance(getattr(msg, k), list):
+            v = np.asarray(v).ravel().tolist()
+        elif hasattr(v, "item"):
+            v = v.item()
+        setattr(msg, k, v)
+    return msg
+
+
+class LogWriter:
+    """Writes a log with the same channels and types as hyq_ctrl (used by tests)."""
+
+    def __init__(self, path):
+        import lcm
+        self.hyq = lcm_types()
+        self.log = lcm.EventLog(str(path), "w", overwrite=True)
+        self.utime = 0
+
+    def _trial(self, channel, obj):
+        m = self.hyq.trial_t()
+        m.utime = self.utime
+        m.json = json.dumps(obj)
+        self.log.write_event(self.utime, channel, m.encode())
+
+    def write_options(self, options):
+        self._trial(CH_TRIAL, options)
+
+    def write_tick(self, msg=None, **fields):
+        msg = msg if msg is not None else make_tick(**fields)
+        self.utime = int(round(msg.t * 1e6))
+        self.log.write_event(self.utime, CH_TICK, msg.encode())
+
+    def write_summary(self, summary):
+        self._trial(CH_SUMMARY, summary)
+
+    def close(self):
+        self.log.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+# ----------------------------------------------------------------- CSV export
+_SUFFIXES = {12: JOINT_NAMES, 16: tuple("pos_" + n for n in NET_NAMES) + tuple("vel_" + n for n in NET_NAMES),
+             4: LEGS}
+_VEC3 = {"trunk_pos": ("x", "y", "z"), "trunk_rpy": ("roll", "pitch", "yaw")}
+
+
+def csv_columns(log):
+    """[(header, field, index or None)] for every scalar and array element of a tick."""
+    cols = []
+    for name, arr in log.ticks.items():
+        if arr.ndim == 1:
+            cols.append((name, name, None))
+            continue
+        sfx = _VEC3.get(name) or _SUFFIXES.get(arr.shape[1]) or tuple(str(i) for i in range(arr.shape[1]))
+        cols += [("%s_%s" % (name, s), name, i) for i, s in enumerate(sfx)]
+    return cols
+
+
+def write_csv(log, out_path):
+    cols = csv_columns(log)
+    columns = []
+    for _, name, i in cols:
+        a = log.ticks[name] if i is None else log.ticks[name][:, i]
+        if a.dtype.kind == "f":
+            # %.9g round-trips a float32 exactly; doubles (t) need 17 digits.
+            fmt = "%.17g" if a.dtype.itemsize == 8 else "%.9g"
+            columns.append([fmt % x for x in a.tolist()])
+        else:
+            columns.append([str(x) for x in a.tolist()])
+    with open(out_path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([c[0] for c in cols])
+        w.writerows(zip(*columns))
+    return len(cols)
+
+
+def info_text(log):
+    lines = ["log:       %s (%d bytes)" % (log.path, log.size_bytes),
+             "status:    %s" % log.status_line(),
+             "mode:      %s" % log.mode,
+             "channels:  %s" % ", ".join("%s x%d" % kv for kv in sorted(log.channels.items()))]
+    if log.options is not None:
+        lines.append("options:   %s" % json.dumps(log.options, sort_keys=True))
+    if log.summary is not None:
+        lines.append("summary:   %s" % json.dumps(log.summary, sort_keys=True))
+    if log.n_ticks:
+        ph = log.ticks["phase"]
+        for k, name in enumerate(PHASES):
+            m = ph == k
+            if m.any():
+                lines.append("phase %-8s %6d ticks, t %.3f..%.3f s" % (name, m.sum(), log.t[m][0], log.t[m][-1]))
+    return "\n".join(lines)
+
+
+def _progress_cb(enabled):
+    if not enabled:
+        return None
+    from hyq_progress import Progress
+    bar = {"p": None}
+
+    def cb(done, total):
+        if bar["p"] is None:
+            bar["p"] = Progress(total, "reading", enabled=True)
+        bar["p"].done = done
+        bar["p"].update(0)
+    return cb
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="hyq_log.py", description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="Exit status: 0 ok, 2 bad input.")
+    ap.add_argument("log", help="trial log (.lcmlog) or a trial dir holding trial.lcmlog")
+    ap.add_argument("--csv", metavar="OUT", help="write the ticks to OUT as CSV with a header row")
+    ap.add_argument("--info", action="store_true", help="print what the log holds")
+    args = ap.parse_args(argv)
+    if not args.csv and not args.info:
+        ap.error("nothing to do: give --info and/or --csv OUT")
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    try:
+        log = load_trial(args.log, progress=_progress_cb(sys.stderr.isatty()))
+    except LogError as e:
+        sys.stderr.write("hyq_log: error: %s\n" % e)
+        return 2
+    if args.info:
+        print(info_text(log))
+    elif log.truncated or not log.complete:
+        sys.stderr.write("hyq_log: warning: %s: %s\n" % (log.path, log.status_line()))
+    if args.csv:
+        try:
+            n = write_csv(log, args.csv)
+        except OSError as e:
+            sys.stderr.write("hyq_log: error: cannot write %s: %s\n" % (args.csv, e))
+            return 2
+        if args.info:
+            print("csv:       %s (%d rows x %d columns)" % (args.csv, log.n_ticks, n))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
