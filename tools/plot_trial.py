@@ -88,7 +88,8 @@ def mark_events(ax, log):
 def plot_nrmse(log, path):
     fig, ax = plt.subplots(figsize=(9, 4))
     shade_phases(ax, log)
-    ax.plot(log.t, log["nrmse"], color="0.6", lw=0.4, label="instantaneous")
+    # The instantaneous NRMSE swings by 10x within a gait cycle (speed targets jump at lift-off);
+    # like the paper, only its moving average over one gait period is drawn.
     ax.plot(log.t, log["nrmse_avg"], color="tab:green" if _stance(log) == "pse" else "tab:red",
             lw=1.5, label="moving average (1 gait period)")
     mark_events(ax, log)
@@ -258,7 +259,7 @@ def plot_trunk(log, path):
     return _save(fig, path)
 
 
-def plot_trial(trial_dir, out_dir=None, leg="LF", window_s=10.0, cycles=4):
+def plot_trial(trial_dir, out_dir=None, leg="LF", window_s=5.0, cycles=4):
     """Write the PNGs for one trial dir; returns their paths. Raises hyq_log.LogError."""
     log = hyq_log.load_trial(trial_dir)
     if log.n_ticks < 2:
@@ -284,7 +285,7 @@ def main(argv=None):
     ap.add_argument("dir", help="trial dir holding trial.lcmlog (and summary.json)")
     ap.add_argument("--out", help="write the PNGs here instead of DIR")
     ap.add_argument("--leg", default="LF", choices=hyq_log.LEGS, help="leg of limit_cycle.png (default LF)")
-    ap.add_argument("--window", type=float, default=10.0, help="seconds shown in foot_heights.png (default 10)")
+    ap.add_argument("--window", type=float, default=5.0, help="seconds shown in foot_heights.png (default 5)")
     ap.add_argument("--cycles", type=int, default=4, help="gait cycles shown in stance.png (default 4)")
     args = ap.parse_args(argv)
     if args.window <= 0 or args.cycles <= 0:
