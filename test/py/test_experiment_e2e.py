@@ -45,3 +45,14 @@ def test_campaign_runs_both_arms_on_short_real_trials(tmp_path):
     assert all(r["status"] == "ok" for r in rows)
     assert (tmp_path / "short" / "nrmse.png").stat().st_size > 10_000
     assert "Fisher" in (tmp_path / "short" / "summary.md").read_text()
+
+
+def test_reference_trot_holds_180s_for_seeds_1_to_10_in_place_and_on_the_belt(tmp_path):
+    """Foundation issue: the reference controller trots 180 s without falling for every seed
+    1..10, in place and at 0.25 m/s, at the commanded frequency within 5 %."""
+    rows = campaign(tmp_path / "target", "--stance=pse", "--seeds=1-10", "--speeds=0,0.25", "--no-plots",
+                    "--", "--mode=target", "--duration=180")
+    assert len(rows) == 20
+    for r in rows:
+        assert r["status"] == "ok" and r["fell"] == "False", r
+        assert abs(float(r["test_freq_hz"]) - 1.6) < 0.05 * 1.6, r
