@@ -11,6 +11,8 @@
 #include "hyq_robot_params.h"
 
 static const float JOINT_EFFORT[HYQ_NUM_JOINTS] = HYQ_JOINT_EFFORT_INIT;
+static const float JOINT_LOWER[HYQ_NUM_JOINTS] = HYQ_JOINT_LOWER_INIT;
+static const float JOINT_UPPER[HYQ_NUM_JOINTS] = HYQ_JOINT_UPPER_INIT;
 
 void hyq_ctrl_pack_net(const float q[HYQ_NUM_JOINTS], const float qd[HYQ_NUM_JOINTS],
                        float y[ELM_NUM_OUTPUTS])
@@ -54,6 +56,7 @@ void hyq_ctrl_config_default(hyq_ctrl_config_t *c)
     trunk_params_default(&c->trunk);
     rse_params_default(&c->rse, c->trot.origin_z);
     elm_config_default(&c->elm);
+    safety_params_default(&c->safety);
 }
 
 int hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg)
@@ -66,6 +69,7 @@ int hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg)
     trunk_ctrl_init(&c->trunk, &cfg->trunk, cfg->dt);
     rse_init(&c->rse, &cfg->rse);
     delay_line_init(&c->delay);
+    safety_init(&c->safety, &cfg->safety);
     if (cfg->mode == CTRL_MODE_TRIAL) {
         int rc = elm_init(&c->elm, &cfg->elm);
         if (rc != 0)
@@ -110,8 +114,40 @@ static void update_nrmse(hyq_ctrl_t *c, const float *y_pred, const float *y_tgt,
     c->tel.nrmse_avg = c->nrmse_sum / (float)c->nrmse_count;
 }
 
+hyq_fault_t hyq_ctrl_rearm(hyq_ctrl_t *c, const hyq_sensors_t *s)
+{
+    return safety_rearm(&c->safety, s, c->tick);
+}
+
+/* Safe mode: damping only, the gait clock keeps running so that a re-armed
+ * controller resumes in phase with PSE. */
+static void step_safe(hyq_ctrl_t *c, const hyq_sensors_t *s, const trot_output_t *tgt_done,
+                      hyq_command_t *cmd)
+{
+    trot_output_t tgt;
+    if (tgt_done)
+        tgt = *tgt_done;          /* the clock already advanced this tick */
+    else
+        trot_gen_step(&c->trot, &tgt);
+    safety_safe_command(&c->safety, s, cmd);
+    hyq_ctrl_telemetry_t *tel = &c->tel;
+    memset(tel, 0, sizeof(*tel));
+    tel->tick = c->tick;
+    tel->safe_mode = 1u;
+    tel->fault = (uint8_t)c->safety.fault;
+    memcpy(tel->q_target, tgt.q_d, sizeof(tgt.q_d));
+    memcpy(tel->qd_target, tgt.qd_d, sizeof(tgt.qd_d));
+    memcpy(tel->tau, cmd->tau, sizeof(cmd->tau));
+    memcpy(tel->stance_pse, tgt.stance, HYQ_NUM_LEGS);
+    c->tick++;
+}
+
 void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_command_t *cmd)
 {
+    if (safety_check_inputs(&c->safety, s, c->tick) != HYQ_FAULT_NONE || c->safety.latched) {
+        step_safe(c, s, NULL, cmd);
+        return;
+    }
     (void)now_us; /* the schedule counts ticks; the fault layer checks the clock */
     const hyq_ctrl_config_t *cfg = &c->cfg;
     hyq_ctrl_telemetry_t *tel = &c->tel;
@@ -128,6 +164,10 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
     memset(y_pred, 0, sizeof(y_pred));
     if (when.net_runs) {
         elm_step(&c->elm, s->grf, y_tgt, when.train, y_pred);
+        if (safety_check_network(&c->safety, y_pred, ELM_NUM_OUTPUTS, c->tick) != HYQ_FAULT_NONE) {
+            step_safe(c, s, &tgt, cmd);
+            return;
+        }
         update_nrmse(c, y_pred, y_tgt, when.phase == PHASE_TRAINING);
     } else {
         tel->nrmse = 0.0f;
@@ -145,6 +185,8 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
     memcpy(q_des, tgt.q_d, sizeof(q_des));      /* HAA keeps the generator's references */
     memcpy(qd_des, tgt.qd_d, sizeof(qd_des));
     hyq_ctrl_unpack_net(y_out, q_des, qd_des);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) /* never ask for a position beyond the stops */
+        q_des[j] = fminf(fmaxf(q_des[j], JOINT_LOWER[j]), JOINT_UPPER[j]);
 
     /* E: both estimators run every tick; the configured one is used. */
     uint8_t stance_rse[HYQ_NUM_LEGS];
@@ -165,6 +207,8 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
     tel->trained = when.train;
     tel->net_drives = when.net_drives;
     tel->delay_active = delay_on;
+    tel->safe_mode = 0u;
+    tel->fault = 0u;
     memcpy(tel->q_des, q_des, sizeof(q_des));
     memcpy(tel->qd_des, qd_des, sizeof(qd_des));
     memcpy(tel->q_target, tgt.q_d, sizeof(tgt.q_d));

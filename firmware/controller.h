@@ -23,6 +23,7 @@
 #include "elm.h"
 #include "trial_schedule.h"
 #include "delay_line.h"
+#include "safety.h"
 
 #define CTRL_NRMSE_MAX_WINDOW 512   /* ticks; one gait period must fit */
 
@@ -42,12 +43,15 @@ typedef struct {
     trunk_params_t trunk;
     rse_params_t rse;
     elm_config_t elm;
+    safety_params_t safety;
 } hyq_ctrl_config_t;
 
 /* What one tick did: the trial log / telemetry record (fixed size). */
 typedef struct {
     uint32_t tick;
     uint8_t phase, trained, net_drives, delay_active;
+    uint8_t safe_mode;           /* latched damping mode */
+    uint8_t fault;               /* hyq_fault_t of the latch (0 = none) */
     float q_des[HYQ_NUM_JOINTS], qd_des[HYQ_NUM_JOINTS];
     float q_target[HYQ_NUM_JOINTS], qd_target[HYQ_NUM_JOINTS];
     float y_pred[ELM_NUM_OUTPUTS], y_target[ELM_NUM_OUTPUTS];
@@ -64,6 +68,7 @@ typedef struct {
     rse_t rse;
     elm_t elm;
     delay_line_t delay;
+    safety_t safety;
     /* NRMSE bookkeeping: target range over training, moving average. */
     float y_min[ELM_NUM_OUTPUTS], y_max[ELM_NUM_OUTPUTS];
     float nrmse_win[CTRL_NRMSE_MAX_WINDOW];
@@ -79,6 +84,9 @@ int  hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg);
 /* One control tick.  now_us is the HAL clock (the tick's time stamp); the
  * controller's own schedule counts ticks, now_us is kept for telemetry. */
 void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_command_t *cmd);
+/* Leaves the latched safe mode if every check passes on these sensors:
+ * returns HYQ_FAULT_NONE, or the fault that still holds. */
+hyq_fault_t hyq_ctrl_rearm(hyq_ctrl_t *c, const hyq_sensors_t *s);
 static inline const hyq_ctrl_telemetry_t *hyq_ctrl_telemetry(const hyq_ctrl_t *c) { return &c->tel; }
 
 /* Maps between the 12-joint vectors and the network's 16-vector. */

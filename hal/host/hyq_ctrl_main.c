@@ -273,6 +273,8 @@ int main(int argc, char **argv)
         rec.trained = (int8_t)tel->trained;
         rec.net_drives = (int8_t)tel->net_drives;
         rec.delay_active = (int8_t)tel->delay_active;
+        rec.safe_mode = (int8_t)tel->safe_mode;
+        rec.fault = tel->fault;
         memcpy(rec.q, sensors.q, sizeof(rec.q));
         memcpy(rec.qd, sensors.qd, sizeof(rec.qd));
         memcpy(rec.q_des, tel->q_des, sizeof(rec.q_des));
@@ -334,6 +336,26 @@ int main(int argc, char **argv)
     json_bool(&j, "interrupted", g_stop_signal != 0);
     if (hal_error)
         json_string(&j, "hal_error", strerror(-hal_error));
+    /* The controller's latched fault (codes: firmware/fault_codes.h, docs/faults.md). */
+    json_begin_array(&j, "faults");
+    if (ctrl.safety.trips > 0 || ctrl.safety.latched) {
+        static const char *const FAULT_NAMES[] = {
+#define HYQ_FAULT_NAME(name, num, text) [num] = #name,
+            HYQ_FAULT_LIST(HYQ_FAULT_NAME)
+#undef HYQ_FAULT_NAME
+        };
+        const unsigned code = (unsigned)ctrl.safety.fault;
+        json_begin_object(&j, NULL);
+        json_int(&j, "code", (long long)code);
+        json_string(&j, "name", code < sizeof(FAULT_NAMES) / sizeof(FAULT_NAMES[0]) && FAULT_NAMES[code]
+                                    ? FAULT_NAMES[code] : "UNKNOWN");
+        json_int(&j, "tick", (long long)ctrl.safety.fault_tick);
+        json_number(&j, "t", ctrl.safety.fault_tick * dt);
+        json_bool(&j, "latched", ctrl.safety.latched);
+        json_end_object(&j);
+    }
+    json_end_array(&j);
+    json_bool(&j, "safe_mode", ctrl.safety.latched);
     json_begin_object(&j, "phases");
     if (o.mode == CTRL_MODE_TRIAL) {
         double t0 = 0.0;

@@ -45,6 +45,7 @@ static double median_tick_ns(ctrl_mode_t mode, uint32_t train_ticks)
     hyq_sensors_t s;
     memset(&s, 0, sizeof(s));
     s.trunk_z = cfg.trunk.z_des;
+    s.fresh = HYQ_FRESH_ALL;
     hyq_command_t cmd;
     for (uint32_t k = 0; k < TICKS; k++) {
         const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_ctrl);

@@ -170,7 +170,7 @@ static void test_torques_are_clamped_to_the_urdf_limits(void **state)
     fake_world_t w;
     world_init(&w, &cfg);
     for (int j = 0; j < HYQ_NUM_JOINTS; j++)
-        w.s.q[j] += (j % 2 ? 3.0f : -3.0f); /* absurd errors: PD alone would ask > 700 N m */
+        w.s.qd[j] = (j % 2 ? 40.0f : -40.0f); /* absurd speeds: the PD alone asks 240-480 N m */
     hyq_command_t cmd;
     hyq_ctrl_step(&g_ctrl_a, &w.s, 0, &cmd);
     int saturated = 0;
@@ -179,6 +179,7 @@ static void test_torques_are_clamped_to_the_urdf_limits(void **state)
         saturated += fabsf(cmd.tau[j]) == 150.0f;
     }
     assert_true(saturated >= 8);
+    assert_false(hyq_ctrl_telemetry(&g_ctrl_a)->safe_mode); /* limits are not faults */
 }
 
 static void test_bad_config_is_refused(void **state)
