@@ -26,6 +26,7 @@ HOST_CFLAGS := -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) -g $(INC)
 CXXFLAGS := -std=c++17 $(WARN) $(OPT) -g $(INC) -I/usr/include/eigen3
 SIM_LIBS := -lode -lurdfdom_model -lconsole_bridge -lstdc++ -lm
 LCM_LIBS := -llcm
+LDFLAGS  ?=
 
 .PHONY: all sim deps venv test test-c test-py bench clean help
 all: sim
@@ -99,7 +100,7 @@ LCM_OBJS = $(patsubst $(GEN)/lcm/%.c,$(BUILD)/lcm/%.o,$(LCM_C_SRCS))
 
 hyq_ctrl: $(GENERATED) $(HOST_OBJS) $(HAL_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	$(MAKE) --no-print-directory $(LCM_OBJS)
-	$(CXX) -o $@ $(HOST_OBJS) $(HAL_OBJS) $(LCM_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) $(LCM_LIBS) -lm
+	$(CXX) $(LDFLAGS) -o $@ $(HOST_OBJS) $(HAL_OBJS) $(LCM_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) $(LCM_LIBS) -lm
 
 PROGRAMS := hyq_ctrl
 sim: deps venv $(GENERATED)
@@ -116,7 +117,7 @@ SIM_TESTS := $(patsubst test/sim/%.c,$(BUILD)/test/sim/%,$(wildcard test/sim/tes
 $(BUILD)/test/sim/%: test/sim/%.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
 	$(CXX) -x c -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(INC) -c $< -o $@.o
-	$(CXX) $@.o -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS) -lcmocka
+	$(CXX) $(LDFLAGS) $@.o -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS) -lcmocka
 
 # Fragments add to these.
 EXTRA_TESTS :=
@@ -128,10 +129,23 @@ test-c: sim $(C_TESTS) $(SIM_TESTS) $(EXTRA_TESTS)
 	@set -e; for t in $(C_TESTS) $(SIM_TESTS) $(TEST_RUNS); do \
 	    echo "== $$t"; HYQ_URDF=$(URDF) $$t; done
 
+# The firmware and simulator unit tests again, built with AddressSanitizer and
+# UndefinedBehaviorSanitizer (clang), in build/san.  Any report fails the run.
+SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+.PHONY: test-san run-san-tests
+test-san: deps
+	@tools/setup_deps.sh clang-14 libclang-rt-14-dev
+	$(MAKE) --no-print-directory BUILD=$(BUILD)/san CC=clang-14 CXX=clang++-14 \
+	    OPT="$(SAN_FLAGS)" LDFLAGS="$(SAN_FLAGS)" run-san-tests
+run-san-tests: $(C_TESTS) $(SIM_TESTS)
+	@set -e; for t in $(C_TESTS) $(SIM_TESTS); do \
+	    echo "== [asan+ubsan] $$t"; HYQ_URDF=$(URDF) ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	    UBSAN_OPTIONS=print_stacktrace=1 $$t; done
+
 test-py: sim
 	$(PY) -m pytest -q test/py
 
-test: test-c test-py
+test: test-c test-san fuzz-smoke test-py
 
 # Each benchmark writes one JSON object into build/bench/; they are merged.
 bench: sim $(BENCH_RUNS)

@@ -162,11 +162,16 @@ bool load_robot_model(const std::string &urdf_path, RobotModel &m, std::string &
     }
     std::stringstream text;
     text << in.rdbuf();
+    return parse_robot_model(text.str(), urdf_path, m, err);
+}
+
+bool parse_robot_model(const std::string &text, const std::string &urdf_path, RobotModel &m, std::string &err)
+{
     urdf::ModelInterfaceSharedPtr urdf;
     CollectLog collect;
     console_bridge::useOutputHandler(&collect);
     try {
-        urdf = urdf::parseURDF(text.str());
+        urdf = urdf::parseURDF(text);
     } catch (const std::exception &e) {
         collect.first = e.what();
     }

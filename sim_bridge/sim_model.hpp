@@ -57,6 +57,8 @@ struct RobotModel {
 
 /* Reads the URDF file.  Returns false with a one-line reason in err. */
 bool load_robot_model(const std::string &urdf_path, RobotModel &model, std::string &err);
+/* The same from URDF text; urdf_path only names it in messages. */
+bool parse_robot_model(const std::string &text, const std::string &urdf_path, RobotModel &model, std::string &err);
 
 /* Forward kinematics of the body frames: trunk frame pose and joint angles in,
  * world pose of every body frame out. */

@@ -31,9 +31,26 @@ static int choice_index(const char *choices, const char *value)
     return -1;
 }
 
-static int set_value(const cli_option_t *o, const char *v, char *err, size_t errlen)
+/* A value as it may appear in a one-line message: control characters escaped,
+ * long values cut (found by the fuzzer: "--speed=1\n" broke the line). */
+static const char *printable(const char *v, char *buf, size_t len)
+{
+    size_t o = 0;
+    for (const unsigned char *p = (const unsigned char *)v; *p && o + 5 < len; p++) {
+        if (*p < 0x20 || *p == 0x7f)
+            o += (size_t)snprintf(buf + o, len - o, "\\x%02x", *p);
+        else
+            buf[o++] = (char)*p;
+    }
+    buf[o] = '\0';
+    return buf;
+}
+
+static int set_value(const cli_option_t *o, const char *raw, char *err, size_t errlen)
 {
     char *end = NULL;
+    char shown[128];
+    const char *v = printable(raw, shown, sizeof(shown));
     switch (o->kind) {
     case CLI_FLAG:
         *(int *)o->dest = 1;
@@ -43,10 +60,10 @@ static int set_value(const cli_option_t *o, const char *v, char *err, size_t err
             snprintf(err, errlen, "--%s: empty value", o->name);
             return -1;
         }
-        *(const char **)o->dest = v;
+        *(const char **)o->dest = raw;
         return 0;
     case CLI_CHOICE: {
-        int idx = choice_index(o->choices, v);
+        int idx = choice_index(o->choices, raw);
         if (idx < 0) {
             snprintf(err, errlen, "--%s: '%s' is not one of %s", o->name, v, o->choices);
             return -1;
@@ -56,8 +73,8 @@ static int set_value(const cli_option_t *o, const char *v, char *err, size_t err
     }
     case CLI_DOUBLE: {
         errno = 0;
-        double d = strtod(v, &end);
-        if (!*v || *end || errno == ERANGE || !isfinite(d)) {
+        double d = strtod(raw, &end);
+        if (!*raw || *end || errno == ERANGE || !isfinite(d)) {
             snprintf(err, errlen, "--%s: '%s' is not a number", o->name, v);
             return -1;
         }
@@ -70,11 +87,11 @@ static int set_value(const cli_option_t *o, const char *v, char *err, size_t err
     }
     case CLI_UINT: {
         errno = 0;
-        if (!*v || *v == '-' || *v == '+') {
+        if (!*raw || *raw == '-' || *raw == '+') {
             snprintf(err, errlen, "--%s: '%s' is not a non-negative integer", o->name, v);
             return -1;
         }
-        unsigned long long u = strtoull(v, &end, 10);
+        unsigned long long u = strtoull(raw, &end, 10);
         if (*end || errno == ERANGE) {
             snprintf(err, errlen, "--%s: '%s' is not a non-negative integer", o->name, v);
             return -1;
@@ -97,7 +114,9 @@ int cli_parse(int argc, char **argv, const cli_option_t *opts, size_t n, char *e
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
             return 1;
         if (strncmp(a, "--", 2) != 0) {
-            snprintf(err, errlen, "unexpected argument '%s' (options start with --)", a);
+            char shown[128];
+            snprintf(err, errlen, "unexpected argument '%s' (options start with --)",
+                     printable(a, shown, sizeof(shown)));
             return -1;
         }
         const char *name = a + 2;
@@ -105,7 +124,9 @@ int cli_parse(int argc, char **argv, const cli_option_t *opts, size_t n, char *e
         size_t len = eq ? (size_t)(eq - name) : strlen(name);
         const cli_option_t *o = find(opts, n, name, len);
         if (!o) {
-            snprintf(err, errlen, "unknown option '--%.*s' (see --help)", (int)len, name);
+            char cut[128], shown[128];
+            snprintf(cut, sizeof(cut), "%.*s", (int)len, name);
+            snprintf(err, errlen, "unknown option '--%s' (see --help)", printable(cut, shown, sizeof(shown)));
             return -1;
         }
         const char *value;

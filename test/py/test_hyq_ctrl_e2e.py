@@ -45,6 +45,8 @@ def trial(tmp_path, name, *args):
     (["--hal=ode:extra"], "ode"),
     (["--urdf=/nonexistent.urdf"], "urdf"),
     (["positional"], "positional"),
+    (["--speed=1\n2"], "--speed"),            # found by the fuzzer: the message stays one line
+    (["--bo\ngus"], "--bo"),
     (["--train=0", "--closing=0", "--test=0"], "nothing to run"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, needle):

@@ -1,0 +1,54 @@
+# test/fuzz: libFuzzer targets for every decoder and parser (clang-14).
+#   make fuzz FUZZ_SECONDS=60   each target for that long; figures in build/fuzz/fuzz.json
+#   make test runs each for FUZZ_SMOKE_SECONDS plus the saved regression inputs.
+# Crashes land in build/fuzz/artifacts/; once fixed, the input is saved in
+# test/fuzz/regressions/<target>/ and replayed by every `make test`.
+
+FUZZ_SECONDS       ?= 30
+FUZZ_SMOKE_SECONDS ?= 3
+FUZZ_DIR   := $(BUILD)/fuzz
+FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_INC   := $(INC) -Itools/hyq_elm -Ihal/host
+FUZZ_TARGETS := csv cli lcm_tick urdf $(FUZZ_EXTRA_TARGETS)
+
+$(FUZZ_DIR)/fuzz_csv: test/fuzz/fuzz_csv.c tools/hyq_elm/csv_reader.c tools/hyq_elm/csv_reader.h
+	@mkdir -p $(dir $@)
+	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) -o $@
+$(FUZZ_DIR)/fuzz_cli: test/fuzz/fuzz_cli.c hal/host/cli.c hal/host/cli.h
+	@mkdir -p $(dir $@)
+	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) -o $@
+$(FUZZ_DIR)/fuzz_lcm_tick: test/fuzz/fuzz_lcm_tick.c $(GEN)/lcm/.ok
+	@mkdir -p $(dir $@)
+	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) -Wno-unused-parameter $< $(GEN)/lcm/hyq_tick_t.c -o $@ -llcm
+$(FUZZ_DIR)/fuzz_urdf: test/fuzz/fuzz_urdf.cpp sim_bridge/sim_model.cpp sim_bridge/sim_model.hpp
+	@mkdir -p $(dir $@)
+	clang++-14 -std=c++17 $(FUZZ_FLAGS) $(FUZZ_INC) -I/usr/include/eigen3 $(filter %.cpp,$^) -o $@ \
+	    -lurdfdom_model -lconsole_bridge
+
+FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
+
+.PHONY: fuzz fuzz-smoke fuzz-deps
+fuzz-deps: deps
+	@tools/setup_deps.sh clang-14 libclang-rt-14-dev
+
+# $(1): seconds per target
+define run_fuzzers
+	@set -e; mkdir -p $(FUZZ_DIR)/artifacts; \
+	for t in $(FUZZ_TARGETS); do \
+	    bin=$(FUZZ_DIR)/fuzz_$$t; work=$(FUZZ_DIR)/corpus/$$t; mkdir -p $$work; \
+	    if ls test/fuzz/regressions/$$t/* >/dev/null 2>&1; then \
+	        echo "== fuzz $$t: replaying regressions"; $$bin test/fuzz/regressions/$$t/* 2>&1 | tail -1; fi; \
+	    echo "== fuzz $$t: $(1) s"; \
+	    $$bin -max_total_time=$(1) -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/artifacts/$$t- \
+	        -close_fd_mask=3 $$work test/fuzz/corpus/$$t > $(FUZZ_DIR)/$$t.log 2>&1 \
+	        || { tail -30 $(FUZZ_DIR)/$$t.log; echo "fuzz $$t: CRASH (input in $(FUZZ_DIR)/artifacts/)"; exit 1; }; \
+	    grep -E 'stat::number_of_executed_units' $(FUZZ_DIR)/$$t.log; \
+	done; \
+	python3 test/fuzz/fuzz_stats.py $(FUZZ_DIR) $(FUZZ_TARGETS) > $(FUZZ_DIR)/fuzz.json
+endef
+
+fuzz: fuzz-deps $(FUZZ_BINS)
+	$(call run_fuzzers,$(FUZZ_SECONDS))
+	@cat $(FUZZ_DIR)/fuzz.json
+fuzz-smoke: fuzz-deps $(FUZZ_BINS)
+	$(call run_fuzzers,$(FUZZ_SMOKE_SECONDS))
