@@ -1,8 +1,17 @@
 #!/bin/sh
 # Installs the Debian packages the build needs, or says the one command to run.
-# Usage: tools/setup_deps.sh [extra-package ...]
+# Usage: tools/setup_deps.sh [extra-package | group ...]
+# Optional groups:  arm = the Cortex-M4F cross toolchain and emulator (firmware/arm.mk)
 set -e
-PKGS="libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libglib2.0-dev pkg-config $*"
+EXTRA=""
+for a in "$@"; do
+    case "$a" in
+        arm) EXTRA="$EXTRA gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" ;;
+        *) EXTRA="$EXTRA $a" ;;
+    esac
+done
+# build: ODE, Eigen, LCM, CMocka, urdfdom; tests: valgrind, clang (sanitizers, libFuzzer)
+PKGS="libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev pkg-config valgrind clang-14 libclang-rt-14-dev$EXTRA"
 missing=""
 for p in $PKGS; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

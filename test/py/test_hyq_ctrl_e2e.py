@@ -130,3 +130,34 @@ def test_log_is_flushed_while_running(tmp_path):
     log = hyq_log.read_log(out / "trial.lcmlog")
     assert log.n_ticks > 1000 and not log.complete
     assert np.all(np.diff(log["tick"]) == 1)
+
+
+def test_valgrind_clean_on_a_short_trial(tmp_path):
+    """No invalid access, no uninitialised use, no definite leak in a short trial."""
+    import shutil
+    if not shutil.which("valgrind"):
+        pytest.fail("valgrind is missing (make deps installs it)")
+    p = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
+                        "--errors-for-leak-kinds=definite", str(CTRL), "--train=1", "--closing=0.5",
+                        "--test=0.5", "--delay-at=1.6", "--delay-for=0.2", "--out=%s" % (tmp_path / "vg"),
+                        "--no-plots", "--quiet"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_signal_ends_the_trial_cleanly(tmp_path, sig):
+    import signal
+    import time
+    out = tmp_path / sig
+    p = subprocess.Popen([str(CTRL), "--out=%s" % out, "--no-plots", "--quiet", "--mode=target",
+                          "--duration=600"])
+    deadline = time.time() + 60
+    while time.time() < deadline and not ((out / "trial.lcmlog").exists() and
+                                          (out / "trial.lcmlog").stat().st_size > 500_000):
+        time.sleep(0.05)
+    p.send_signal(getattr(signal, sig))
+    assert p.wait(timeout=60) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["interrupted"] is True and 0 < s["ticks"] < 600 * 250
+    log = hyq_log.read_log(out / "trial.lcmlog")
+    assert log.complete and log.n_ticks == s["ticks"]
