@@ -31,6 +31,8 @@ typedef struct {
     double torque_bandwidth_hz;   /* first-order torque-loop lag; <= 0 = ideal */
     int    velocity_limits;       /* apply the URDF joint velocity limits */
     double init_perturb;          /* amplitude of the initial joint perturbation [rad] */
+    int    valve_watchdog_ticks;  /* valve nodes go to damping after this many ticks without a command */
+    double valve_safe_kd;         /* their damping [N m s / rad] */
 } hal_world_options_t;
 
 void hal_world_options_default(hal_world_options_t *o);

@@ -41,6 +41,8 @@ static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
         .torque_bandwidth_hz = w->torque_bandwidth_hz,
         .velocity_limits = w->velocity_limits,
         .init_perturb = w->init_perturb,
+        .valve_watchdog_ticks = w->valve_watchdog_ticks,
+        .valve_safe_kd = w->valve_safe_kd,
     };
     char err[256] = "";
     self->sim = hyq_sim_create(&cfg, err, sizeof(err));

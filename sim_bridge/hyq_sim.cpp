@@ -119,6 +119,10 @@ struct hyq_sim {
     hyqsim::ActuatorModel act[kJoints];
     double tau_cmd[kJoints] = {};
     double tau_applied[kJoints] = {};
+    bool cmd_this_tick = true;        /* the valves start with a valid (zero) command */
+    int ticks_without_cmd = 0;
+    bool valve_safe = false;
+    uint32_t valve_timeouts = 0;
     double f_ext[3] = {};
 
     hyqsim::Rng rng;
@@ -163,6 +167,8 @@ void take_snapshot(hyq_sim *s, int substeps_done)
 {
     hyq_sim_state_t &o = s->snap;
     o.t = (double)s->steps * s->cfg.physics_dt;
+    o.valve_safe = s->valve_safe ? 1 : 0;
+    o.valve_timeouts = s->valve_timeouts;
     for (int j = 0; j < kJoints; ++j) {
         o.q[j] = dJointGetHingeAngle(s->hinge[j]) + s->cfg.encoder_noise_std * s->rng.gauss();
         o.qd[j] = dJointGetHingeAngleRate(s->hinge[j]);
@@ -248,7 +254,8 @@ void physics_step(hyq_sim *s)
 
     for (int j = 0; j < kJoints; ++j) {
         const double qd = dJointGetHingeAngleRate(s->hinge[j]);
-        const double tau = s->act[j].step(s->tau_cmd[j], qd);
+        const double cmd = s->valve_safe ? -s->cfg.valve_safe_kd * qd : s->tau_cmd[j];
+        const double tau = s->act[j].step(cmd, qd);
         s->tau_applied[j] = tau;
         dJointAddHingeTorque(s->hinge[j], tau - s->model.joints[j].damping * qd);
     }
@@ -366,6 +373,8 @@ void hyq_sim_config_default(hyq_sim_config_t *cfg)
     cfg->substeps = 4;
     cfg->torque_bandwidth_hz = 40.0;
     cfg->velocity_limits = 1;
+    cfg->valve_watchdog_ticks = 5;   /* 20 ms at 250 Hz */
+    cfg->valve_safe_kd = 5.0;
 }
 
 void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS])
@@ -419,10 +428,25 @@ void hyq_sim_destroy(hyq_sim_t *sim) { delete sim; }
 void hyq_sim_set_torque(hyq_sim_t *sim, const double tau_cmd[HYQ_SIM_JOINTS])
 {
     for (int j = 0; j < kJoints; ++j) sim->tau_cmd[j] = tau_cmd[j];
+    sim->cmd_this_tick = true;
+}
+
+/* The valve-node watchdog: counted in ticks, cleared by the next command. */
+static void valve_watchdog(hyq_sim_t *sim)
+{
+    if (sim->cmd_this_tick) {
+        sim->ticks_without_cmd = 0;
+        sim->valve_safe = false;
+    } else if (++sim->ticks_without_cmd > sim->cfg.valve_watchdog_ticks && sim->cfg.valve_watchdog_ticks > 0) {
+        if (!sim->valve_safe) sim->valve_timeouts++;
+        sim->valve_safe = true;
+    }
+    sim->cmd_this_tick = false;
 }
 
 void hyq_sim_step_tick(hyq_sim_t *sim)
 {
+    valve_watchdog(sim);
     for (int k = 0; k < sim->cfg.substeps; ++k) physics_step(sim);
     take_snapshot(sim, sim->cfg.substeps);
 }

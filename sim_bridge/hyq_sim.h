@@ -31,6 +31,11 @@ typedef struct {
     double torque_bandwidth_hz;   /* <= 0: ideal torque source */
     int    velocity_limits;       /* 1: clamp joint speed at the URDF limit */
     double init_perturb;          /* rad, uniform perturbation of the standing pose */
+    /* Valve-node watchdog, as on the robot's valve controllers: when no command
+     * arrived (hyq_sim_set_torque) for more than this many ticks, the valves go to
+     * damping only (-valve_safe_kd * qd) until the next command.  0 = off. */
+    int    valve_watchdog_ticks;
+    double valve_safe_kd;         /* N m s / rad */
 } hyq_sim_config_t;
 
 typedef struct {
@@ -44,6 +49,8 @@ typedef struct {
     double trunk_vel[3];               /* world linear velocity of the trunk origin [m/s] */
     double trunk_omega[3];             /* angular velocity in trunk axes [rad/s] */
     double tau_applied[HYQ_SIM_JOINTS];/* torque after the actuator model [N m] */
+    int    valve_safe;                 /* 1 while the valve watchdog holds the joints in damping */
+    uint32_t valve_timeouts;           /* how often the valve watchdog tripped */
 } hyq_sim_state_t;
 
 typedef struct hyq_sim hyq_sim_t;
