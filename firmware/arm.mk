@@ -1,0 +1,128 @@
+# firmware/arm.mk - the embedded target (docs/embedded.md).
+#
+#   make firmware-arm   cross-compile firmware/ for a Cortex-M4F, link the
+#                       replay image (no heap), report flash / RAM use into
+#                       build/firmware-arm.json
+#   make test-c         also runs build/arm/test_arm_replay: the image under
+#                       qemu (mps2-an386, semihosting) against the host build
+#                       (rules in test/arm/arm.mk, included after hal/*.mk)
+#   make bench          also runs bench-arm: instructions per tick (qemu -icount)
+#
+# Two variants of everything: std (libm tanhf) and fast (HYQ_FAST_TANH: the
+# hidden layer's tanhf replaced by firmware/target/fast_tanh.h at compile time).
+
+ARM_DIR     := $(BUILD)/arm
+ARM_CC      := arm-none-eabi-gcc
+ARM_SIZE    := arm-none-eabi-size
+ARM_NM      := arm-none-eabi-nm
+ARM_QEMU    := qemu-system-arm
+ARM_ARCH    := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb
+# -ffp-contract=off: no fused multiply-add, like the x86-64 host build (no
+# -mfma there), so the two builds round the same way; what is left between
+# them is libm (newlib vs glibc tanhf/sinf/cosf/...).
+ARM_FP      := -ffp-contract=off
+ARM_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion -O2 -g \
+               $(ARM_ARCH) $(ARM_FP) -ffunction-sections -fdata-sections \
+               -Ifirmware -Ifirmware/target -I$(GEN)
+ARM_LD      := firmware/target/m4_image.ld
+# nano.specs: newlib-nano's libc and libm; no nosys.specs and no _sbrk of our
+# own, so a reference to malloc (which needs _sbrk) cannot link.
+ARM_LDFLAGS := $(ARM_ARCH) --specs=nano.specs -nostartfiles -T $(ARM_LD) -Wl,--gc-sections
+ARM_LIBS    := -lm -lc -lgcc
+ARM_TGT     := startup_m4 semihost insn_counter replay_core replay_main_arm
+ARM_FW_NAMES := $(patsubst firmware/%.c,%,$(wildcard firmware/*.c))
+ARM_VFLAGS_std  :=
+ARM_VFLAGS_fast := -DHYQ_FAST_TANH -include firmware/target/fast_tanh_override.h
+# fma: gcc's default contraction (vfma), for the instruction count only.
+ARM_VFLAGS_fma  := -ffp-contract=fast
+ARM_TGT_HDRS := $(wildcard firmware/target/*.h)
+
+$(BUILD)/.arm-deps-ok: tools/setup_deps.sh
+	@mkdir -p $(BUILD)
+	@tools/setup_deps.sh arm
+	@touch $@
+
+# $(1) = variant: std or fast
+define ARM_VARIANT
+$(ARM_DIR)/$(1)/fw/%.o: firmware/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS) $(BUILD)/.arm-deps-ok
+	@mkdir -p $$(dir $$@)
+	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+$(ARM_DIR)/$(1)/tgt/%.o: firmware/target/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS) $(BUILD)/.arm-deps-ok
+	@mkdir -p $$(dir $$@)
+	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+# The same hot-loop flags as the host build (firmware/elm.mk).
+$(ARM_DIR)/$(1)/fw/elm.o $(ARM_DIR)/$(1)/fw/rls.o: ARM_CFLAGS += -funroll-loops
+$(ARM_DIR)/$(1)/hyq_replay.elf: $(patsubst %,$(ARM_DIR)/$(1)/fw/%.o,$(ARM_FW_NAMES)) \
+                                 $(patsubst %,$(ARM_DIR)/$(1)/tgt/%.o,$(ARM_TGT)) $(ARM_LD)
+	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map=$$(basename $$@).map -o $$@ $$(filter %.o,$$^) $(ARM_LIBS)
+	@if $(ARM_NM) $$@ | grep -qiE ' T (malloc|_malloc_r|_sbrk)$$$$'; then \
+	    echo "error: the image contains the heap" >&2; rm -f $$@; exit 1; fi
+# The host build of the same harness.
+$(ARM_DIR)/$(1)/host/%.o: firmware/target/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+	@mkdir -p $$(dir $$@)
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+$(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+	@mkdir -p $$(dir $$@)
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+$(ARM_DIR)/$(1)/host_fw/elm.o $(ARM_DIR)/$(1)/host_fw/rls.o: FW_CFLAGS += -funroll-loops
+endef
+$(eval $(call ARM_VARIANT,std))
+$(eval $(call ARM_VARIANT,fast))
+$(eval $(call ARM_VARIANT,fma))
+
+# std replays against the project's own host library; fast against the host
+# firmware objects compiled with the same HYQ_FAST_TANH option.
+$(ARM_DIR)/std/hyq_replay_host: $(ARM_DIR)/std/host/replay_core.o $(ARM_DIR)/std/host/replay_main_host.o $(BUILD)/libhyqfw.a
+	$(CC) -o $@ $^ -lm
+$(ARM_DIR)/fast/hyq_replay_host: $(ARM_DIR)/fast/host/replay_core.o $(ARM_DIR)/fast/host/replay_main_host.o \
+                                 $(patsubst %,$(ARM_DIR)/fast/host_fw/%.o,$(ARM_FW_NAMES))
+	$(CC) -o $@ $^ -lm
+
+# Sizes of the controller's parts as the target compiler sees them.
+$(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
+
+# Negative test of "no heap": an object that calls malloc, linked like the
+# image, must fail; the same object without the call (control) must link.
+$(ARM_DIR)/heap_probe.o: firmware/target/heap_probe.c $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) -DPROBE_USES_HEAP -c $< -o $@
+$(ARM_DIR)/heap_probe_control.o: firmware/target/heap_probe.c $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
+
+.PHONY: firmware-arm bench-arm
+firmware-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/mem_layout.o
+	python3 firmware/target/size_report.py --size $(ARM_SIZE) --nm $(ARM_NM) --cc $(ARM_CC) \
+	    --layout $(ARM_DIR)/mem_layout.o --image std=$(ARM_DIR)/std/hyq_replay.elf \
+	    --image fast_tanh=$(ARM_DIR)/fast/hyq_replay.elf --flags "$(ARM_CFLAGS)" > $(BUILD)/firmware-arm.json.tmp
+	@mv $(BUILD)/firmware-arm.json.tmp $(BUILD)/firmware-arm.json
+	@cat $(BUILD)/firmware-arm.json
+
+# Instructions per tick on the emulated M4 (-icount shift=0: 1 ns per
+# instruction, counted by the image's SysTick), every tick of the recorded
+# trial; then modelled cycles from an execution trace of a few ticks of each
+# kind (firmware/target/cycle_model.py).
+ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
+ARM_CYCLE_TICKS := 12
+bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
+           $(ARM_DIR)/trial_seq.bin
+	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
+	@set -e; for v in std fast fma; do for m in trial target; do \
+	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
+	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; done; done
+	@set -e; b=$(ARM_DIR)/bench; \
+	python3 firmware/target/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-train.bin train $(ARM_CYCLE_TICKS); \
+	python3 firmware/target/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-predict.bin predict $(ARM_CYCLE_TICKS); \
+	for v in std fast fma; do for k in train predict target; do \
+	    seq=$$b/seq-$$k.bin; extra=""; skip=1; [ $$k = train ] || skip=41; \
+	    [ $$k = target ] && seq=$$b/seq-predict.bin && extra=,arg=target; \
+	    $(ARM_QEMU_RUN) -d in_asm,exec,nochain -D $$b/trace.log \
+	      -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$$seq,arg=$$b/short.bin$$extra \
+	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; \
+	    python3 firmware/target/cycle_model.py $$b/trace.log --skip $$skip > $$b/cycles-$$v-$$k.json; rm -f $$b/trace.log; \
+	done; done
+	python3 firmware/target/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
+	@cat $(BUILD)/bench/firmware_arm.json
+BENCH_RUNS += bench-arm

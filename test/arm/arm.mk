@@ -1,0 +1,26 @@
+# test/arm/arm.mk - the embedded-target check run by `make test-c`
+# (docs/embedded.md).  The image and host-replay rules are in firmware/arm.mk;
+# these rules live here because the test/*/*.mk fragments are included last,
+# after hal/*.mk has added its objects to HAL_OBJS (record_trial links the HAL).
+
+# A short real trial on the host (ODE through the HAL): the recorded input sequence.
+$(ARM_DIR)/record_trial: firmware/target/record_trial.c $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) \
+                         $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Ifirmware/target -c $< -o $@.o
+	$(CXX) -o $@ $@.o $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS)
+$(ARM_DIR)/trial_seq.bin: $(ARM_DIR)/record_trial $(URDF)
+	HYQ_URDF=$(URDF) $< $@.tmp $(ARM_DIR)/trial_live.bin && mv $@.tmp $@
+
+# The emulation check (CMocka, host): runs qemu and the host replays itself.
+ARM_TEST_DEFS := -DARM_DIR='"$(ARM_DIR)"' -DARM_QEMU='"$(ARM_QEMU)"' \
+                 -DARM_LINK='"$(ARM_CC) $(ARM_LDFLAGS)"' -DARM_LIBS='"$(ARM_LIBS)"'
+$(ARM_DIR)/test_arm_replay: test/arm/test_arm_replay.c firmware/target/replay_format.h firmware/arm.mk \
+                            $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf \
+                            $(ARM_DIR)/std/hyq_replay_host $(ARM_DIR)/fast/hyq_replay_host \
+                            $(ARM_DIR)/trial_seq.bin $(ARM_DIR)/heap_probe.o $(ARM_DIR)/heap_probe_control.o
+	$(CC) $(HOST_CFLAGS) -Ifirmware/target $(ARM_TEST_DEFS) $< -o $@ -lcmocka -lm
+EXTRA_TESTS += $(ARM_DIR)/test_arm_replay
+TEST_RUNS   += $(ARM_DIR)/test_arm_replay
+$(BUILD)/test/test_fast_tanh: firmware/target/fast_tanh.h
+
