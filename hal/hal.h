@@ -38,15 +38,23 @@ typedef struct {
 void hal_world_options_default(hal_world_options_t *o);
 
 typedef struct hal hal_t;
+typedef struct hal_fault_spec hal_fault_spec_t; /* hal_fault.h */
 
 typedef struct {
     const char *name;
     const char *help;             /* one line: what ARGS means */
     int  (*open)(hal_t *h, const char *args, const hal_world_options_t *world);
     int  (*read_sensors)(hal_t *h, hyq_sensors_t *out, uint64_t *now_us);
+    /* cmd == NULL: this tick's command was lost on the way (fault injection);
+     * the world still advances one tick and the valves keep their last command. */
     int  (*write_command)(hal_t *h, const hyq_command_t *cmd);
-    /* Ground truth for logs and fall detection; may return -ENOTSUP. */
+    /* Optional (NULL if unsupported).  Ground truth for logs and fall detection. */
     int  (*ground_truth)(hal_t *h, double trunk_pos[3], double trunk_rpy[3]);
+    /* Optional.  External force on the trunk, world axes [N], until changed (tau_ext). */
+    int  (*push)(hal_t *h, const double f_world[3]);
+    /* Optional.  Faults only the backend can make (frame corruption, bus-off,
+     * killing the simulator process): 0, or -ENOTSUP. */
+    int  (*inject)(hal_t *h, const hal_fault_spec_t *fault);
     void (*close)(hal_t *h);
 } hal_ops_t;
 

@@ -81,10 +81,12 @@ static int ode_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
 static int ode_write_command(hal_t *h, const hyq_command_t *cmd)
 {
     hal_ode_t *self = h->priv;
-    double tau[HYQ_NUM_JOINTS];
-    for (int j = 0; j < HYQ_NUM_JOINTS; j++)
-        tau[j] = cmd->tau[j];
-    hyq_sim_set_torque(self->sim, tau);
+    if (cmd) { /* NULL: the command was lost; the valves keep the last one */
+        double tau[HYQ_NUM_JOINTS];
+        for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+            tau[j] = cmd->tau[j];
+        hyq_sim_set_torque(self->sim, tau);
+    }
     hyq_sim_step_tick(self->sim);
     self->tick++;
     return 0;
@@ -97,6 +99,13 @@ static int ode_ground_truth(hal_t *h, double pos[3], double rpy[3])
     hyq_sim_read(self->sim, &st);
     memcpy(pos, st.trunk_pos, sizeof(st.trunk_pos));
     memcpy(rpy, st.trunk_rpy, sizeof(st.trunk_rpy));
+    return 0;
+}
+
+static int ode_push(hal_t *h, const double f_world[3])
+{
+    hal_ode_t *self = h->priv;
+    hyq_sim_set_trunk_force(self->sim, f_world);
     return 0;
 }
 
@@ -117,5 +126,6 @@ const hal_ops_t hal_ode_ops = {
     .read_sensors = ode_read_sensors,
     .write_command = ode_write_command,
     .ground_truth = ode_ground_truth,
+    .push = ode_push,
     .close = ode_close,
 };

@@ -62,6 +62,15 @@ static int set_value(const cli_option_t *o, const char *raw, char *err, size_t e
         }
         *(const char **)o->dest = raw;
         return 0;
+    case CLI_LIST: {
+        cli_list_t *l = o->dest;
+        if (!*raw || l->n >= CLI_LIST_MAX) {
+            snprintf(err, errlen, !*raw ? "--%s: empty value" : "--%s: at most %d times", o->name, CLI_LIST_MAX);
+            return -1;
+        }
+        l->items[l->n++] = raw;
+        return 0;
+    }
     case CLI_CHOICE: {
         int idx = choice_index(o->choices, raw);
         if (idx < 0) {
@@ -159,7 +168,7 @@ void cli_usage(FILE *out, const char *prog, const char *summary, const cli_optio
         char left[64];
         const char *arg = opts[i].kind == CLI_FLAG     ? ""
                           : opts[i].kind == CLI_CHOICE ? opts[i].choices
-                          : opts[i].kind == CLI_STRING ? "STR"
+                          : opts[i].kind == CLI_STRING || opts[i].kind == CLI_LIST ? "STR"
                                                        : "N";
         snprintf(left, sizeof(left), "--%s%s%s", opts[i].name, *arg ? "=" : "", arg);
         fprintf(out, "  %-24s %s\n", left, opts[i].help);

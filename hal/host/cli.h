@@ -10,12 +10,19 @@
 #include <stdint.h>
 #include <stdio.h>
 
-typedef enum { CLI_FLAG, CLI_DOUBLE, CLI_UINT, CLI_STRING, CLI_CHOICE } cli_kind_t;
+typedef enum { CLI_FLAG, CLI_DOUBLE, CLI_UINT, CLI_STRING, CLI_CHOICE, CLI_LIST } cli_kind_t;
+
+#define CLI_LIST_MAX 8
+/* CLI_LIST: a repeatable string option. */
+typedef struct {
+    const char *items[CLI_LIST_MAX];
+    int n;
+} cli_list_t;
 
 typedef struct {
     const char *name;        /* without the leading "--" */
     cli_kind_t kind;
-    void *dest;              /* int* (flag, choice), double*, uint64_t*, const char** */
+    void *dest;              /* int* (flag, choice), double*, uint64_t*, const char**, cli_list_t* */
     double min, max;         /* range for numbers (inclusive) */
     const char *choices;     /* CLI_CHOICE: "a|b|c", the index is stored */
     const char *help;

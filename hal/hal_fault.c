@@ -1,0 +1,340 @@
+/*
+ * hal_fault.c - the fault-injecting HAL decorator (see hal_fault.h).
+ */
+#include "hal_fault.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DELAY_FIFO 256
+
+typedef struct {
+    hal_t *inner;
+    hal_fault_spec_t f[HAL_FAULT_MAX];
+    int n;
+    double tick_s;
+    uint64_t tick;              /* ticks written so far */
+    uint64_t rng;
+    hyq_sensors_t delivered;    /* what the controller got last tick */
+    hyq_sensors_t previous_raw; /* the backend's previous update (dup) */
+    hyq_sensors_t frozen[HAL_FAULT_MAX];
+    int have_previous, frozen_set[HAL_FAULT_MAX], pushing[HAL_FAULT_MAX];
+    hyq_command_t fifo[DELAY_FIFO];
+    uint32_t fifo_n;
+    hal_fault_counts_t counts;
+} fault_state_t;
+
+/* splitmix64: small, seedable, its own stream. */
+static double uniform(fault_state_t *s)
+{
+    uint64_t z = (s->rng += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static int in_window(const fault_state_t *s, const hal_fault_spec_t *f)
+{
+    const double t = (double)s->tick * s->tick_s;
+    return t >= f->at_s - 1e-9 && (f->for_s < 0.0 || t < f->at_s + f->for_s - 1e-9);
+}
+
+/* ------------------------------------------------------------------ parsing */
+static int parse_num(const char *tok, double lo, double hi, double *out)
+{
+    char *end;
+    double v = strtod(tok, &end);
+    if (!*tok || *end || !isfinite(v) || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_sensor(const char *tok, uint32_t *bit)
+{
+    if (strcmp(tok, "encoders") == 0) *bit = HYQ_FRESH_ENCODERS;
+    else if (strcmp(tok, "loadcells") == 0) *bit = HYQ_FRESH_LOADCELLS;
+    else if (strcmp(tok, "imu") == 0) *bit = HYQ_FRESH_IMU;
+    else return -1;
+    return 0;
+}
+
+int hal_fault_parse(const char *text, hal_fault_spec_t *out, char *err, size_t errlen)
+{
+    static const struct { const char *name; hal_fault_kind_t kind; int min_args, max_args; const char *usage; } KINDS[] = {
+        { "delay", HAL_FAULT_DELAY, 1, 3, "delay:TICKS[:AT[:FOR]]" },
+        { "drop", HAL_FAULT_DROP, 1, 1, "drop:PROB" },
+        { "dup", HAL_FAULT_DUP, 1, 1, "dup:PROB" },
+        { "freeze", HAL_FAULT_FREEZE, 3, 3, "freeze:encoders|loadcells|imu:AT:FOR" },
+        { "nan", HAL_FAULT_NAN, 2, 2, "nan:encoders|loadcells|imu:AT" },
+        { "push", HAL_FAULT_PUSH, 3, 4, "push:AT:NEWTONS:FOR[:x|y|z]" },
+        { "corrupt", HAL_FAULT_CORRUPT, 1, 1, "corrupt:PROB" },
+        { "busoff", HAL_FAULT_BUSOFF, 2, 2, "busoff:AT:FOR" },
+        { "kill-sim", HAL_FAULT_KILL_SIM, 1, 1, "kill-sim:AT" },
+    };
+    char buf[128], *tok[6];
+    int ntok = 0;
+    if (strlen(text) >= sizeof(buf)) {
+        snprintf(err, errlen, "--fault: too long");
+        return -1;
+    }
+    strcpy(buf, text);
+    for (char *p = buf, *q; ntok < 6; p = q + 1) {
+        tok[ntok++] = p;
+        if (!(q = strchr(p, ':')))
+            break;
+        *q = '\0';
+    }
+    memset(out, 0, sizeof(*out));
+    out->for_s = -1.0;
+    out->axis = 1;
+    for (size_t k = 0; k < sizeof(KINDS) / sizeof(KINDS[0]); k++) {
+        if (strcmp(tok[0], KINDS[k].name) != 0)
+            continue;
+        const int nargs = ntok - 1;
+        double v[5] = { 0 };
+        int bad = nargs < KINDS[k].min_args || nargs > KINDS[k].max_args;
+        out->kind = KINDS[k].kind;
+        switch (out->kind) {
+        case HAL_FAULT_DELAY:
+            bad = bad || parse_num(tok[1], 1, DELAY_FIFO - 1, &v[0]) || v[0] != floor(v[0]) ||
+                  (nargs > 1 && parse_num(tok[2], 0, 1e9, &out->at_s)) ||
+                  (nargs > 2 && parse_num(tok[3], 0, 1e9, &out->for_s));
+            out->ticks = (uint32_t)v[0];
+            break;
+        case HAL_FAULT_DROP: case HAL_FAULT_DUP: case HAL_FAULT_CORRUPT:
+            bad = bad || parse_num(tok[1], 0, 1, &out->prob);
+            break;
+        case HAL_FAULT_FREEZE:
+            bad = bad || parse_sensor(tok[1], &out->sensor_bit) || parse_num(tok[2], 0, 1e9, &out->at_s) ||
+                  parse_num(tok[3], 0, 1e9, &out->for_s);
+            break;
+        case HAL_FAULT_NAN:
+            bad = bad || parse_sensor(tok[1], &out->sensor_bit) || parse_num(tok[2], 0, 1e9, &out->at_s);
+            break;
+        case HAL_FAULT_PUSH:
+            bad = bad || parse_num(tok[1], 0, 1e9, &out->at_s) || parse_num(tok[2], -1e5, 1e5, &out->newtons) ||
+                  parse_num(tok[3], 0, 1e9, &out->for_s);
+            if (!bad && nargs == 4) {
+                if (strlen(tok[4]) != 1 || !strchr("xyz", tok[4][0]))
+                    bad = 1;
+                else
+                    out->axis = tok[4][0] - 'x';
+            }
+            break;
+        case HAL_FAULT_BUSOFF:
+            bad = bad || parse_num(tok[1], 0, 1e9, &out->at_s) || parse_num(tok[2], 0, 1e9, &out->for_s);
+            break;
+        case HAL_FAULT_KILL_SIM:
+            bad = bad || parse_num(tok[1], 0, 1e9, &out->at_s);
+            break;
+        }
+        if (bad) {
+            snprintf(err, errlen, "--fault=%.60s: expected %s", text, KINDS[k].usage);
+            return -1;
+        }
+        return 0;
+    }
+    snprintf(err, errlen, "--fault=%.60s: unknown kind '%.20s' (delay, drop, dup, freeze, nan, push, corrupt, busoff, kill-sim)",
+             text, tok[0]);
+    return -1;
+}
+
+/* ------------------------------------------------------------------ the decorator */
+static void set_group(hyq_sensors_t *dst, const hyq_sensors_t *src, uint32_t bit)
+{
+    if (bit == HYQ_FRESH_ENCODERS) {
+        memcpy(dst->q, src->q, sizeof(dst->q));
+        memcpy(dst->qd, src->qd, sizeof(dst->qd));
+    } else if (bit == HYQ_FRESH_LOADCELLS) {
+        memcpy(dst->grf, src->grf, sizeof(dst->grf));
+    } else {
+        memcpy(dst->trunk_rpy, src->trunk_rpy, sizeof(dst->trunk_rpy));
+        memcpy(dst->trunk_omega, src->trunk_omega, sizeof(dst->trunk_omega));
+        dst->trunk_z = src->trunk_z;
+        dst->trunk_zd = src->trunk_zd;
+    }
+}
+
+static void nan_group(hyq_sensors_t *s, uint32_t bit)
+{
+    hyq_sensors_t n;
+    float *p = (float *)&n;
+    for (size_t i = 0; i < offsetof(hyq_sensors_t, fresh) / sizeof(float); i++)
+        p[i] = NAN;
+    set_group(s, &n, bit);
+}
+
+static int fault_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
+{
+    fault_state_t *s = h->priv;
+    hyq_sensors_t raw;
+    int rc = s->inner->ops->read_sensors(s->inner, &raw, now_us);
+    if (rc != 0)
+        return rc;
+    hyq_sensors_t got = raw;
+    for (int i = 0; i < s->n; i++) {
+        const hal_fault_spec_t *f = &s->f[i];
+        switch (f->kind) {
+        case HAL_FAULT_DUP:
+            if (s->have_previous && uniform(s) < f->prob) {
+                got = s->previous_raw; /* no counter at the struct level: looks fresh */
+                s->counts.sensors_duplicated++;
+            }
+            break;
+        case HAL_FAULT_DROP:
+            if (s->have_previous && uniform(s) < f->prob) {
+                got = s->delivered;
+                got.fresh = 0u;
+                s->counts.sensors_dropped++;
+            }
+            break;
+        case HAL_FAULT_FREEZE:
+            if (in_window(s, f)) {
+                if (!s->frozen_set[i]) {
+                    s->frozen[i] = s->have_previous ? s->delivered : got;
+                    s->frozen_set[i] = 1;
+                }
+                set_group(&got, &s->frozen[i], f->sensor_bit);
+                got.fresh &= ~f->sensor_bit;
+                s->counts.sensor_ticks_frozen++;
+            }
+            break;
+        case HAL_FAULT_NAN:
+            if (in_window(s, f)) {
+                nan_group(&got, f->sensor_bit);
+                s->counts.sensor_ticks_nan++;
+            }
+            break;
+        case HAL_FAULT_PUSH: {
+            const int on = in_window(s, f);
+            if (on != s->pushing[i]) {
+                double force[3] = { 0, 0, 0 };
+                force[f->axis] = on ? f->newtons : 0.0;
+                s->inner->ops->push(s->inner, force);
+                s->pushing[i] = on;
+            }
+            s->counts.push_ticks += (uint64_t)on;
+            break;
+        }
+        default:
+            break;
+        }
+    }
+    s->previous_raw = raw;
+    s->have_previous = 1;
+    s->delivered = got;
+    *out = got;
+    return 0;
+}
+
+static int fault_write_command(hal_t *h, const hyq_command_t *cmd)
+{
+    fault_state_t *s = h->priv;
+    const hyq_command_t *send = cmd;
+    for (int i = 0; i < s->n && send; i++) {
+        const hal_fault_spec_t *f = &s->f[i];
+        if (f->kind == HAL_FAULT_DELAY) {
+            /* the FIFO always records, so the delay starts with real history */
+            memmove(&s->fifo[1], &s->fifo[0], sizeof(s->fifo[0]) * (DELAY_FIFO - 1));
+            s->fifo[0] = *send;
+            if (s->fifo_n < DELAY_FIFO)
+                s->fifo_n++;
+            if (in_window(s, f)) {
+                uint32_t k = f->ticks < s->fifo_n - 1 ? f->ticks : s->fifo_n - 1;
+                send = &s->fifo[k];
+                s->counts.commands_delayed++;
+            }
+        } else if (f->kind == HAL_FAULT_DROP && uniform(s) < f->prob) {
+            send = NULL;
+            s->counts.commands_dropped++;
+        }
+    }
+    s->tick++;
+    return s->inner->ops->write_command(s->inner, send);
+}
+
+static int fault_ground_truth(hal_t *h, double pos[3], double rpy[3])
+{
+    fault_state_t *s = h->priv;
+    return s->inner->ops->ground_truth ? s->inner->ops->ground_truth(s->inner, pos, rpy) : -ENOTSUP;
+}
+
+static void fault_close(hal_t *h)
+{
+    fault_state_t *s = h->priv;
+    if (s) {
+        hal_close(s->inner);
+        free(s);
+    }
+    h->priv = NULL;
+}
+
+static const hal_ops_t hal_fault_ops = {
+    .name = "fault",
+    .help = "fault injection around another backend (--fault=...)",
+    .read_sensors = fault_read_sensors,
+    .write_command = fault_write_command,
+    .ground_truth = fault_ground_truth,
+    .close = fault_close,
+};
+
+int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, int n, uint64_t seed,
+                   double tick_s)
+{
+    memset(outer, 0, sizeof(*outer));
+    if (n > HAL_FAULT_MAX) {
+        snprintf(outer->error, sizeof(outer->error), "at most %d --fault options", HAL_FAULT_MAX);
+        return -EINVAL;
+    }
+    for (int i = 0; i < n; i++) {
+        const hal_fault_spec_t *f = &faults[i];
+        const int bus_only = f->kind == HAL_FAULT_CORRUPT || f->kind == HAL_FAULT_BUSOFF ||
+                             f->kind == HAL_FAULT_KILL_SIM;
+        if (bus_only) {
+            int rc = inner->ops->inject ? inner->ops->inject(inner, f) : -ENOTSUP;
+            if (rc != 0) {
+                snprintf(outer->error, sizeof(outer->error),
+                         "--fault=%s needs a bus backend (--hal=vbus or --hal=can:IFACE), not --hal=%s",
+                         f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim",
+                         inner->ops->name);
+                return -ENOTSUP;
+            }
+        }
+        if (f->kind == HAL_FAULT_PUSH && !inner->ops->push) {
+            snprintf(outer->error, sizeof(outer->error), "--fault=push needs a simulator in this process (--hal=ode)");
+            return -ENOTSUP;
+        }
+    }
+    fault_state_t *s = calloc(1, sizeof(*s));
+    hal_t *inner_copy = calloc(1, sizeof(*inner_copy));
+    if (!s || !inner_copy) {
+        free(s);
+        free(inner_copy);
+        snprintf(outer->error, sizeof(outer->error), "out of memory");
+        return -ENOMEM;
+    }
+    *inner_copy = *inner;
+    s->inner = inner_copy;
+    s->n = 0;
+    for (int i = 0; i < n; i++) /* the bus-only kinds live in the backend now */
+        if (faults[i].kind != HAL_FAULT_CORRUPT && faults[i].kind != HAL_FAULT_BUSOFF &&
+            faults[i].kind != HAL_FAULT_KILL_SIM)
+            s->f[s->n++] = faults[i];
+    s->tick_s = tick_s;
+    s->rng = seed ^ 0x6661756c74ull; /* "fault": a stream apart from the simulator's */
+    outer->ops = &hal_fault_ops;
+    outer->priv = s;
+    return 0;
+}
+
+void hal_fault_counts(const hal_t *outer, hal_fault_counts_t *out)
+{
+    memset(out, 0, sizeof(*out));
+    if (outer->ops == &hal_fault_ops)
+        *out = ((const fault_state_t *)outer->priv)->counts;
+}
