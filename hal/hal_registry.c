@@ -9,9 +9,13 @@
 #include <string.h>
 
 extern const hal_ops_t hal_ode_ops;
+extern const hal_ops_t hal_vbus_ops; /* hal_can.c */
+extern const hal_ops_t hal_can_ops;  /* hal_can.c */
 
 static const hal_ops_t *const BACKENDS[] = {
     &hal_ode_ops,
+    &hal_vbus_ops,
+    &hal_can_ops,
 };
 #define NUM_BACKENDS (sizeof(BACKENDS) / sizeof(BACKENDS[0]))
 
@@ -28,6 +32,8 @@ void hal_world_options_default(hal_world_options_t *o)
     o->torque_bandwidth_hz = 40.0;
     o->velocity_limits = 1;
     o->init_perturb = 0.01;      /* rad */
+    o->valve_watchdog_ticks = 5; /* 20 ms, as the controller's own sensor watchdog */
+    o->valve_safe_kd = 5.0;
 }
 
 int hal_open(hal_t *h, const char *spec, const hal_world_options_t *world)
@@ -46,7 +52,7 @@ int hal_open(hal_t *h, const char *spec, const hal_world_options_t *world)
         }
     }
     snprintf(h->error, sizeof(h->error), "unknown HAL backend '%.*s' (known: %s)", (int)name_len, spec,
-             "ode");
+             "ode, vbus, can");
     return -ENOENT;
 }
 

@@ -2,11 +2,13 @@
 # Installs the Debian packages the build needs, or says the one command to run.
 # Usage: tools/setup_deps.sh [extra-package | group ...]
 # Optional groups:  arm = the Cortex-M4F cross toolchain and emulator (firmware/arm.mk)
+#                   hil = QEMU + busybox + can-utils for the vcan VM of `make hil` (tools/vcan_vm.sh)
 set -e
 EXTRA=""
 for a in "$@"; do
     case "$a" in
         arm) EXTRA="$EXTRA gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" ;;
+        hil) EXTRA="$EXTRA qemu-system-x86 busybox-static can-utils cpio" ;;
         *) EXTRA="$EXTRA $a" ;;
     esac
 done

@@ -20,7 +20,9 @@
 #include "cli.h"
 #include "controller.h"
 #include "hal.h"
+#include "hal_fault.h"
 #include "json_out.h"
+#include "lcm_telemetry.h"
 #include "progress.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
@@ -28,12 +30,13 @@
 #define TICK_HZ 250.0
 
 typedef struct {
-    const char *hal_spec, *out_dir, *urdf;
+    const char *hal_spec, *out_dir, *urdf, *lcm_url;
     int mode, stance, quiet, no_plots, input_mode;
     double duration_s, speed, train_s, closing_s, test_s, delay_at_s, delay_for_s, freq_hz;
     double grf_noise, alpha, physics_dt;
     uint64_t seed, delay_ticks, hidden, taps, net_seed;
     int seen_duration;
+    cli_list_t faults;
 } options_t;
 
 static volatile sig_atomic_t g_stop_signal; /* the only global: set by the signal handler */
@@ -147,7 +150,9 @@ int main(int argc, char **argv)
         { "net-seed", CLI_UINT, &o.net_seed, 0, 4294967295.0, NULL, "seed of the network's random weights (same for every trial)", NULL },
         { "grf-noise", CLI_DOUBLE, &o.grf_noise, 0.0, 1000.0, NULL, "load-cell noise std [N] (default 5)", NULL },
         { "physics-dt", CLI_DOUBLE, &o.physics_dt, 1e-4, 0.004, NULL, "physics step [s], must divide 4 ms (default 0.001)", NULL },
+        { "fault", CLI_LIST, &o.faults, 0, 0, NULL, "inject a fault KIND:ARGS, repeatable (docs/faults.md)", NULL },
         { "urdf", CLI_STRING, &o.urdf, 0, 0, NULL, "robot model (default sim_bridge/model/hyq.urdf)", NULL },
+        { "lcm-url", CLI_STRING, &o.lcm_url, 0, 0, NULL, "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0 (default off)", NULL },
     };
     const size_t nopts = sizeof(opts) / sizeof(opts[0]);
     char err[512];
@@ -206,11 +211,26 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_ctrl: inconsistent controller configuration (%s)\n", strerror(-rc));
         return 2;
     }
+    hal_fault_spec_t faults[HAL_FAULT_MAX];
+    for (int i = 0; i < o.faults.n; i++) {
+        if (hal_fault_parse(o.faults.items[i], &faults[i], err, sizeof(err)) != 0) {
+            fprintf(stderr, "hyq_ctrl: %s\n", err);
+            return 2;
+        }
+    }
     hal_t hal;
     rc = hal_open(&hal, o.hal_spec, &world);
     if (rc != 0) {
         fprintf(stderr, "hyq_ctrl: --hal=%s: %s\n", o.hal_spec, hal.error);
         return 2;
+    }
+    if (o.faults.n > 0) {
+        hal_t inner = hal;
+        if (hal_fault_wrap(&hal, &inner, faults, o.faults.n, o.seed, 1.0 / TICK_HZ) != 0) {
+            fprintf(stderr, "hyq_ctrl: %s\n", hal.error);
+            hal_close(&inner);
+            return 2;
+        }
     }
     if (mkdir_p(o.out_dir) != 0) {
         fprintf(stderr, "hyq_ctrl: --out: cannot create %s: %s\n", o.out_dir, strerror(errno));
@@ -230,6 +250,17 @@ int main(int argc, char **argv)
     json_init(&j, json, sizeof(json));
     write_options_json(&j, &o);
     trial_log_json(log, "HYQ_TRIAL", 0, json);
+    lcm_telemetry_t *tele = NULL;
+    if (o.lcm_url) {
+        tele = lcm_telemetry_open(o.lcm_url, err, sizeof(err));
+        if (!tele) {
+            fprintf(stderr, "hyq_ctrl: --lcm-url: %s\n", err);
+            trial_log_close(log);
+            hal_close(&hal);
+            return 2;
+        }
+        lcm_telemetry_json(tele, "HYQ_TRIAL", 0, json);
+    }
 
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -297,6 +328,8 @@ int main(int argc, char **argv)
         rec.nrmse = tel->nrmse;
         rec.nrmse_avg = tel->nrmse_avg;
         trial_log_tick(log, (int64_t)llround(t * 1e6), &rec);
+        if (tele)
+            lcm_telemetry_tick(tele, &rec);
 
         const int net_ran = o.mode == CTRL_MODE_TRIAL && tick >= cfg.schedule.warmup_ticks;
         const int fell = metrics_tick(&m, t, tel, net_ran, sensors.grf, pos, rpy);
@@ -356,6 +389,23 @@ int main(int argc, char **argv)
     }
     json_end_array(&j);
     json_bool(&j, "safe_mode", ctrl.safety.latched);
+    if (o.faults.n > 0) {
+        hal_fault_counts_t fc;
+        hal_fault_counts(&hal, &fc);
+        json_begin_object(&j, "injected");
+        json_begin_array(&j, "specs");
+        for (int i = 0; i < o.faults.n; i++)
+            json_string(&j, NULL, o.faults.items[i]);
+        json_end_array(&j);
+        json_int(&j, "sensors_dropped", (long long)fc.sensors_dropped);
+        json_int(&j, "commands_dropped", (long long)fc.commands_dropped);
+        json_int(&j, "sensors_duplicated", (long long)fc.sensors_duplicated);
+        json_int(&j, "commands_delayed", (long long)fc.commands_delayed);
+        json_int(&j, "sensor_ticks_frozen", (long long)fc.sensor_ticks_frozen);
+        json_int(&j, "sensor_ticks_nan", (long long)fc.sensor_ticks_nan);
+        json_int(&j, "push_ticks", (long long)fc.push_ticks);
+        json_end_object(&j);
+    }
     json_begin_object(&j, "phases");
     if (o.mode == CTRL_MODE_TRIAL) {
         double t0 = 0.0;
@@ -395,6 +445,10 @@ int main(int argc, char **argv)
     json_end_object(&j);
     trial_log_json(log, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), json);
     trial_log_close(log);
+    if (tele) {
+        lcm_telemetry_json(tele, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), json);
+        lcm_telemetry_close(tele);
+    }
     hal_close(&hal);
 
     snprintf(path, sizeof(path), "%s/summary.json", o.out_dir);

@@ -1,0 +1,77 @@
+# hal/can.mk - the CAN field bus: protocol codec generated from the DBC,
+# E2E layer, transports, the vbus/can HAL backends, ./hyq_sim, tests, `make hil`.
+#
+#   build/gen/can/hyq_can.[ch]     cantools generate_c_source (pack/unpack, scales)
+#   build/gen/can/hyq_can_meta.h   hal/can/gen_can_meta.py (data IDs, limits, table)
+#   build/libhyqcan.a              the firmware-usable part (codec + E2E + map), heap-free
+
+CAN_DBC  := hal/can/hyq.dbc
+CAN_GEN  := $(GEN)/can
+CAN_HDRS := $(wildcard hal/can/*.h)
+
+$(CAN_GEN)/.ok: $(CAN_DBC) hal/can/gen_can_meta.py $(VENV)/.ok
+	@mkdir -p $(CAN_GEN)
+	$(PY) -m cantools generate_c_source --use-float --use-round --database-name hyq_can -o $(CAN_GEN) $(CAN_DBC) >/dev/null
+	$(PY) hal/can/gen_can_meta.py $(CAN_DBC) $(CAN_GEN)/hyq_can_meta.h
+	@touch $@
+
+# Firmware-usable: compiled with the firmware's flags.
+CAN_FW_OBJS := $(BUILD)/can/hyq_can.o $(BUILD)/hal/can/can_e2e.o $(BUILD)/hal/can/hyq_can_map.o
+$(BUILD)/can/hyq_can.o: $(CAN_GEN)/.ok
+	@mkdir -p $(dir $@)
+	$(CC) $(FW_CFLAGS) -c $(CAN_GEN)/hyq_can.c -o $@
+$(BUILD)/hal/can/can_e2e.o $(BUILD)/hal/can/hyq_can_map.o: $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) firmware/hyq_types.h
+	@mkdir -p $(dir $@)
+	$(CC) $(FW_CFLAGS) -c $< -o $@
+$(BUILD)/libhyqcan.a: $(CAN_FW_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+	@if nm $@ | grep -E ' U (malloc|calloc|realloc|free|aligned_alloc|posix_memalign)$$'; then \
+	    echo "error: the CAN codec references the heap" >&2; rm -f $@; exit 1; fi
+
+# Host side: transports and the simulated nodes.
+CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_sim_nodes.o
+$(CAN_HOST_OBJS): $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h sim_bridge/hyq_sim.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+CAN_OBJS := $(CAN_FW_OBJS) $(CAN_HOST_OBJS)
+
+# The HAL backends in hal/ are built by the top-level rule; they need the codec.
+$(BUILD)/hal/hal_can.o: $(CAN_GEN)/.ok $(CAN_HDRS)
+HAL_OBJS += $(CAN_OBJS)
+hyq_ctrl: $(CAN_OBJS)
+
+# ./hyq_sim: the ODE HyQ behind the bus.
+$(BUILD)/sim_bridge/bus/hyq_sim_main.o: sim_bridge/bus/hyq_sim_main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/host/cli.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -Ihal/host -c $< -o $@
+HYQ_SIM_DEPS := $(BUILD)/sim_bridge/bus/hyq_sim_main.o $(BUILD)/hal/host/cli.o $(BUILD)/hal/hal_registry.o \
+                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(CAN_OBJS)
+hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
+	$(CXX) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
+PROGRAMS += hyq_sim
+
+# ---- tests: test/c/test_can_*.c are CMocka tests of the bus; this rule (a
+# shorter stem than the top-level one) links them with the codec, transports
+# and the in-process simulator.  The top-level test-c runs them.
+CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o
+$(BUILD)/test/test_can_%: test/c/test_can_%.c $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(CAN_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@.o
+	$(CXX) $@.o -o $@ $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lcmocka -lm
+EXTRA_TESTS += $(BUILD)/libhyqcan.a
+
+# ---- hardware in the loop: two processes over a real vcan (in a VM when the
+# kernel has no CAN).  See docs/hil.md.
+.PHONY: hil
+hil: sim
+	tools/hil.sh
+test: hil
+
+# ---- benchmark: what the codec costs per trial, the bus-load budget (make bench)
+.PHONY: bench-can
+bench-can: hyq_ctrl $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench
+	$(PY) hal/can/bench_can.py > $(BUILD)/bench/can.json
+	@cat $(BUILD)/bench/can.json
+BENCH_RUNS += bench-can

@@ -1,0 +1,168 @@
+/* can_sim_nodes.c - the ODE HyQ as bus nodes (see can_sim_nodes.h). */
+#include "can_sim_nodes.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fault_codes.h"
+#include "hyq_sim.h"
+
+int can_sim_nodes_init(can_sim_nodes_t *n, const hal_world_options_t *w, char *err, size_t errlen)
+{
+    memset(n, 0, sizeof(*n));
+    hyq_sim_config_t cfg = {
+        .urdf_path = w->urdf_path,
+        .seed = w->seed,
+        .physics_dt = w->physics_dt,
+        .substeps = w->substeps,
+        .treadmill_speed = w->treadmill_speed,
+        .grf_noise_std = w->grf_noise_std,
+        .encoder_noise_std = w->encoder_noise_std,
+        .torque_bandwidth_hz = w->torque_bandwidth_hz,
+        .velocity_limits = w->velocity_limits,
+        .init_perturb = w->init_perturb,
+        /* the simulator's own valve watchdog never trips here (the nodes set
+         * a torque every tick); the nodes' CAN watchdog below is the one */
+        .valve_watchdog_ticks = w->valve_watchdog_ticks,
+        .valve_safe_kd = w->valve_safe_kd,
+    };
+    char e[256] = "";
+    n->sim = hyq_sim_create(&cfg, e, sizeof(e));
+    if (!n->sim) {
+        snprintf(err, errlen, "simulator: %s", e);
+        return -EINVAL;
+    }
+    hyq_can_endpoint_init(&n->ep, HYQ_CAN_MASK_NODES);
+    for (unsigned i = 0; i < HYQ_CAN_NUM_NODES; i++)
+        n->state[i] = HYQ_NODE_DISARMED;
+    return 0;
+}
+
+void can_sim_nodes_free(can_sim_nodes_t *n)
+{
+    if (n->sim)
+        hyq_sim_destroy(n->sim);
+    n->sim = NULL;
+}
+
+void can_sim_nodes_sense(const can_sim_nodes_t *n, hyq_sensors_t *s)
+{
+    hyq_sim_state_t st;
+    hyq_sim_read(n->sim, &st);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+        s->q[j] = (float)st.q[j];
+        s->qd[j] = (float)st.qd[j];
+    }
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        s->grf[i] = (float)st.grf[i];
+    for (int k = 0; k < 3; k++) {
+        s->trunk_rpy[k] = (float)st.trunk_rpy[k];
+        s->trunk_omega[k] = (float)st.trunk_omega[k];
+    }
+    s->trunk_z = (float)st.trunk_pos[2];
+    s->trunk_zd = (float)st.trunk_vel[2];
+    s->fresh = HYQ_FRESH_ALL;
+}
+
+static void set_all(can_sim_nodes_t *n, uint8_t state, uint8_t fault)
+{
+    for (unsigned i = 1; i < HYQ_CAN_NUM_NODES; i++) {
+        n->state[i] = state;
+        n->fault[i] = fault;
+    }
+}
+
+/* The valves' torque for the coming tick: the last command while armed,
+ * zero after the watchdog or when disarmed. */
+static void apply_valves(can_sim_nodes_t *n)
+{
+    double tau[HYQ_NUM_JOINTS];
+    for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
+        const unsigned node = HYQ_CAN_NODE_LEG_LF + (unsigned)leg;
+        if (n->cmd_legs & (1u << leg)) {
+            n->missed[leg] = 0;
+        } else if (n->armed) {
+            n->missed[leg]++;
+            n->missed_commands++;
+            if (n->missed[leg] >= CAN_SIM_CMD_WATCHDOG && n->state[node] == HYQ_NODE_ARMED) {
+                n->state[node] = HYQ_NODE_SAFE; /* latched until the next ARM */
+                n->fault[node] = HYQ_FAULT_CMD_TIMEOUT;
+            }
+        }
+        const int on = n->armed && n->state[node] == HYQ_NODE_ARMED;
+        for (int j = 0; j < HYQ_JOINTS_PER_LEG; j++) {
+            const int k = HYQ_JIDX(leg, j);
+            tau[k] = on ? (double)n->cmd.tau[k] : 0.0;
+        }
+    }
+    hyq_sim_set_torque(n->sim, tau);
+    n->cmd_legs = 0;
+}
+
+static int heartbeat(can_sim_nodes_t *n, unsigned node, hyq_can_frame_t *f)
+{
+    hyq_can_make_heartbeat(&n->ep, node, n->state[node], n->fault[node], hyq_can_rejected(&n->ep.stats), f);
+    return 1;
+}
+
+int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_can_frame_t *out)
+{
+    n->last_was_sync = 0;
+    const int idx = hyq_can_accept(&n->ep, in);
+    if (idx < 0)
+        return 0; /* rejected (counted) or not addressed to the nodes */
+    hyq_command_t c;
+    const int leg = hyq_can_read_command(idx, in, &c);
+    if (leg >= 0) {
+        for (int j = 0; j < HYQ_JOINTS_PER_LEG; j++)
+            n->cmd.tau[HYQ_JIDX(leg, j)] = c.tau[HYQ_JIDX(leg, j)];
+        n->cmd_legs |= 1u << leg;
+        return 0;
+    }
+    uint8_t req;
+    if (hyq_can_read_arm(idx, in, &req) == 0) {
+        if (req == HYQ_ARM_ARM) {
+            n->armed = 1;
+            set_all(n, HYQ_NODE_ARMED, HYQ_FAULT_NONE);
+            memset(n->missed, 0, sizeof(n->missed));
+        } else if (req == HYQ_ARM_SHUTDOWN) {
+            n->armed = 0;
+            n->shutdown = 1;
+            set_all(n, HYQ_NODE_SHUTDOWN, HYQ_FAULT_NONE);
+        } else {
+            n->armed = 0;
+            set_all(n, HYQ_NODE_DISARMED, HYQ_FAULT_NONE);
+        }
+        int k = 0; /* every node acknowledges with its heartbeat */
+        for (unsigned node = 1; node < HYQ_CAN_NUM_NODES; node++)
+            k += heartbeat(n, node, &out[k]);
+        return k;
+    }
+    uint32_t tick;
+    if (hyq_can_read_sync(idx, in, &tick) != 0)
+        return 0; /* the controller's heartbeat: nothing to do */
+    n->syncs++;
+    n->last_was_sync = 1;
+    if (!n->synced) {
+        n->synced = 1;
+        n->tick = tick;
+    } else if (tick != n->tick) {
+        if (tick != ((n->tick + 1u) & 0xFFFFFFu)) {
+            n->tick_jumps++; /* not the next tick: a stale SYNC, not acted upon */
+            n->last_was_sync = 0;
+            return 0;
+        }
+        apply_valves(n);
+        hyq_sim_step_tick(n->sim);
+        n->tick = tick;
+    }
+    hyq_sensors_t s;
+    can_sim_nodes_sense(n, &s);
+    hyq_can_make_sensors(&n->ep, &s, out);
+    int k = HYQ_CAN_SENSOR_FRAMES;
+    const unsigned hb = tick % HYQ_CAN_HEARTBEAT_TICKS;
+    if (hb >= 1u && hb < HYQ_CAN_NUM_NODES)
+        k += heartbeat(n, hb, &out[k]);
+    return k;
+}

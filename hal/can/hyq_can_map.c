@@ -1,0 +1,363 @@
+/*
+ * hyq_can_map.c - frames <-> HyQ sensor/command structs (see hyq_can_map.h).
+ * The per-leg messages are distinct C types in the generated code, so the
+ * per-leg code is written once as a macro over LEGS.
+ */
+#include "hyq_can_map.h"
+
+#include <string.h>
+
+#include "can/hyq_can.h"
+
+/* X(leg index, DBC suffix, generated-code suffix) */
+#define LEGS(X) X(0, LF, lf) X(1, RF, rf) X(2, LH, lh) X(3, RH, rh)
+
+typedef struct {
+    uint32_t id;
+    uint8_t len, data_id, sender, receivers;
+    const char *name;
+} msg_info_t;
+
+static const msg_info_t MSGS[HYQ_CAN_NUM_MESSAGES] = {
+#define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx) { id, len, data_id, sender, rx, #NAME },
+    HYQ_CAN_MESSAGES(MSG_ROW)
+#undef MSG_ROW
+};
+
+/* Sensor frame bits (hyq_can_read_sensor): 0-3 ENC_POS, 4-7 ENC_VEL, 8 LOADCELLS, 9-11 IMU. */
+#define BIT_POS(leg)  (1u << (leg))
+#define BIT_VEL(leg)  (1u << (4 + (leg)))
+#define BIT_LOADCELLS (1u << 8)
+#define BIT_ATT       (1u << 9)
+#define BIT_RATE      (1u << 10)
+#define BIT_HEIGHT    (1u << 11)
+
+/* Clamp before encoding: an out-of-range value must saturate, not wrap. */
+static float clampf(float v, float lo, float hi)
+{
+    if (!(v == v) || v - v != 0.0f) /* NaN or +-inf */
+        return 0.0f;
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+#define ENC(msg, MSG, sig, SIG, v) \
+    hyq_can_##msg##_##sig##_encode(clampf((v), HYQ_CAN_##MSG##_##SIG##_MIN, HYQ_CAN_##MSG##_##SIG##_MAX))
+
+void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask)
+{
+    memset(ep, 0, sizeof(*ep));
+    ep->node_mask = node_mask;
+}
+
+uint32_t hyq_can_rejected(const hyq_can_rx_stats_t *s)
+{
+    return s->unknown_id + s->bad_length + s->bad_crc + s->repeated + s->wrong_sequence;
+}
+
+int hyq_can_msg_index(uint32_t id)
+{
+    if (id & (HYQ_CAN_EFF_FLAG | HYQ_CAN_RTR_FLAG | HYQ_CAN_ERR_FLAG))
+        return -1;
+    for (int i = 0; i < (int)HYQ_CAN_NUM_MESSAGES; i++)
+        if (MSGS[i].id == id)
+            return i;
+    return -1;
+}
+
+const char *hyq_can_msg_name(int idx)
+{
+    return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].name : "?";
+}
+
+uint32_t hyq_can_msg_id(int idx)
+{
+    return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].id : 0u;
+}
+
+int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
+{
+    const int idx = hyq_can_msg_index(f->id);
+    if (idx < 0) {
+        ep->stats.unknown_id++;
+        return HYQ_CAN_REJ_UNKNOWN_ID;
+    }
+    const msg_info_t *m = &MSGS[idx];
+    if (f->len != m->len) {
+        ep->stats.bad_length++;
+        return HYQ_CAN_REJ_BAD_LENGTH;
+    }
+    if (!(m->receivers & ep->node_mask) || ((1u << m->sender) & ep->node_mask)) {
+        ep->stats.ignored++;
+        return HYQ_CAN_REJ_NOT_MINE;
+    }
+    uint8_t lost = 0;
+    switch (hyq_e2e_check(&ep->rx[idx], f->data, f->len, m->data_id, &lost)) {
+    case HYQ_E2E_OK:
+    case HYQ_E2E_OK_INITIAL:
+        ep->stats.accepted++;
+        return idx;
+    case HYQ_E2E_BAD_CRC:
+        ep->stats.bad_crc++;
+        return HYQ_CAN_REJ_BAD_CRC;
+    case HYQ_E2E_REPEATED:
+        ep->stats.repeated++;
+        return HYQ_CAN_REJ_REPEATED;
+    case HYQ_E2E_WRONG_SEQUENCE:
+    default:
+        ep->stats.wrong_sequence++;
+        ep->stats.lost += lost;
+        return HYQ_CAN_REJ_SEQUENCE;
+    }
+}
+
+/* Counter + CRC over the packed bytes; the counter advances per message. */
+static void seal(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int packed_len)
+{
+    f->id = MSGS[idx].id;
+    f->len = (uint8_t)(packed_len > 0 ? packed_len : 0);
+    hyq_e2e_protect(f->data, f->len, MSGS[idx].data_id, ep->tx_counter[idx]);
+    ep->tx_counter[idx] = (uint8_t)((ep->tx_counter[idx] + 1u) % HYQ_E2E_COUNTER_MOD);
+}
+
+void hyq_can_make_sync(hyq_can_endpoint_t *ep, uint32_t tick, hyq_can_frame_t *f)
+{
+    struct hyq_can_sync_t m = { 0 };
+    m.tick = tick & 0xFFFFFFu;
+    seal(ep, HYQ_CAN_IDX_SYNC, f, hyq_can_sync_pack(f->data, &m, sizeof(f->data)));
+}
+
+void hyq_can_make_arm(hyq_can_endpoint_t *ep, uint8_t request, hyq_can_frame_t *f)
+{
+    struct hyq_can_arm_t m = { 0 };
+    m.request = request;
+    seal(ep, HYQ_CAN_IDX_ARM, f, hyq_can_arm_pack(f->data, &m, sizeof(f->data)));
+}
+
+void hyq_can_make_heartbeat(hyq_can_endpoint_t *ep, unsigned node, uint8_t state, uint8_t fault,
+                            uint32_t rejected, hyq_can_frame_t *f)
+{
+    const uint8_t rej = (uint8_t)(rejected > 255u ? 255u : rejected);
+    const uint8_t st = (uint8_t)(state & 0x0Fu);
+#define HB(NAME, name)                                                                         \
+    {                                                                                          \
+        struct hyq_can_heartbeat_##name##_t m = { 0 };                                         \
+        m.state = st;                                                                          \
+        m.fault = fault;                                                                       \
+        m.rejected = rej;                                                                      \
+        seal(ep, HYQ_CAN_IDX_HEARTBEAT_##NAME, f, hyq_can_heartbeat_##name##_pack(f->data, &m, \
+                                                                                 sizeof(f->data))); \
+        return;                                                                                \
+    }
+    switch (node) {
+    case HYQ_CAN_NODE_CTRL: HB(CTRL, ctrl)
+    case HYQ_CAN_NODE_LEG_LF: HB(LF, lf)
+    case HYQ_CAN_NODE_LEG_RF: HB(RF, rf)
+    case HYQ_CAN_NODE_LEG_LH: HB(LH, lh)
+    case HYQ_CAN_NODE_LEG_RH: HB(RH, rh)
+    case HYQ_CAN_NODE_FOOT: HB(FOOT, foot)
+    default: HB(IMU, imu)
+    }
+#undef HB
+}
+
+void hyq_can_make_command(hyq_can_endpoint_t *ep, const hyq_command_t *c, hyq_can_frame_t out[HYQ_NUM_LEGS])
+{
+#define CMD(L, U, l)                                                                               \
+    {                                                                                              \
+        struct hyq_can_valve_cmd_##l##_t m = { 0 };                                                \
+        m.tau_haa = ENC(valve_cmd_##l, VALVE_CMD_##U, tau_haa, TAU_HAA, c->tau[HYQ_JIDX(L, HYQ_HAA)]); \
+        m.tau_hfe = ENC(valve_cmd_##l, VALVE_CMD_##U, tau_hfe, TAU_HFE, c->tau[HYQ_JIDX(L, HYQ_HFE)]); \
+        m.tau_kfe = ENC(valve_cmd_##l, VALVE_CMD_##U, tau_kfe, TAU_KFE, c->tau[HYQ_JIDX(L, HYQ_KFE)]); \
+        seal(ep, HYQ_CAN_IDX_VALVE_CMD_##U, &out[L],                                               \
+             hyq_can_valve_cmd_##l##_pack(out[L].data, &m, sizeof(out[L].data)));                  \
+    }
+    LEGS(CMD)
+#undef CMD
+}
+
+void hyq_can_make_sensors(hyq_can_endpoint_t *ep, const hyq_sensors_t *s,
+                          hyq_can_frame_t out[HYQ_CAN_SENSOR_FRAMES])
+{
+#define POS(L, U, l)                                                                            \
+    {                                                                                           \
+        struct hyq_can_enc_pos_##l##_t m = { 0 };                                               \
+        m.pos_haa = ENC(enc_pos_##l, ENC_POS_##U, pos_haa, POS_HAA, s->q[HYQ_JIDX(L, HYQ_HAA)]);      \
+        m.pos_hfe = ENC(enc_pos_##l, ENC_POS_##U, pos_hfe, POS_HFE, s->q[HYQ_JIDX(L, HYQ_HFE)]);      \
+        m.pos_kfe = ENC(enc_pos_##l, ENC_POS_##U, pos_kfe, POS_KFE, s->q[HYQ_JIDX(L, HYQ_KFE)]);      \
+        seal(ep, HYQ_CAN_IDX_ENC_POS_##U, &out[L],                                              \
+             hyq_can_enc_pos_##l##_pack(out[L].data, &m, sizeof(out[L].data)));                 \
+    }                                                                                           \
+    {                                                                                           \
+        struct hyq_can_enc_vel_##l##_t m = { 0 };                                               \
+        m.vel_haa = ENC(enc_vel_##l, ENC_VEL_##U, vel_haa, VEL_HAA, s->qd[HYQ_JIDX(L, HYQ_HAA)]);  \
+        m.vel_hfe = ENC(enc_vel_##l, ENC_VEL_##U, vel_hfe, VEL_HFE, s->qd[HYQ_JIDX(L, HYQ_HFE)]);  \
+        m.vel_kfe = ENC(enc_vel_##l, ENC_VEL_##U, vel_kfe, VEL_KFE, s->qd[HYQ_JIDX(L, HYQ_KFE)]);  \
+        seal(ep, HYQ_CAN_IDX_ENC_VEL_##U, &out[4 + L],                                          \
+             hyq_can_enc_vel_##l##_pack(out[4 + L].data, &m, sizeof(out[4 + L].data)));         \
+    }
+    LEGS(POS)
+#undef POS
+    {
+        struct hyq_can_loadcells_t m = { 0 };
+        m.grf_lf = ENC(loadcells, LOADCELLS, grf_lf, GRF_LF, s->grf[HYQ_LF]);
+        m.grf_rf = ENC(loadcells, LOADCELLS, grf_rf, GRF_RF, s->grf[HYQ_RF]);
+        m.grf_lh = ENC(loadcells, LOADCELLS, grf_lh, GRF_LH, s->grf[HYQ_LH]);
+        m.grf_rh = ENC(loadcells, LOADCELLS, grf_rh, GRF_RH, s->grf[HYQ_RH]);
+        seal(ep, HYQ_CAN_IDX_LOADCELLS, &out[8], hyq_can_loadcells_pack(out[8].data, &m, sizeof(out[8].data)));
+    }
+    {
+        struct hyq_can_imu_att_t m = { 0 };
+        m.roll = ENC(imu_att, IMU_ATT, roll, ROLL, s->trunk_rpy[0]);
+        m.pitch = ENC(imu_att, IMU_ATT, pitch, PITCH, s->trunk_rpy[1]);
+        m.yaw = ENC(imu_att, IMU_ATT, yaw, YAW, s->trunk_rpy[2]);
+        seal(ep, HYQ_CAN_IDX_IMU_ATT, &out[9], hyq_can_imu_att_pack(out[9].data, &m, sizeof(out[9].data)));
+    }
+    {
+        struct hyq_can_imu_rate_t m = { 0 };
+        m.omega_x = ENC(imu_rate, IMU_RATE, omega_x, OMEGA_X, s->trunk_omega[0]);
+        m.omega_y = ENC(imu_rate, IMU_RATE, omega_y, OMEGA_Y, s->trunk_omega[1]);
+        m.omega_z = ENC(imu_rate, IMU_RATE, omega_z, OMEGA_Z, s->trunk_omega[2]);
+        seal(ep, HYQ_CAN_IDX_IMU_RATE, &out[10], hyq_can_imu_rate_pack(out[10].data, &m, sizeof(out[10].data)));
+    }
+    {
+        struct hyq_can_trunk_height_t m = { 0 };
+        m.z = ENC(trunk_height, TRUNK_HEIGHT, z, Z, s->trunk_z);
+        m.zd = ENC(trunk_height, TRUNK_HEIGHT, zd, ZD, s->trunk_zd);
+        seal(ep, HYQ_CAN_IDX_TRUNK_HEIGHT, &out[11],
+             hyq_can_trunk_height_pack(out[11].data, &m, sizeof(out[11].data)));
+    }
+}
+
+uint32_t hyq_can_read_sensor(int idx, const hyq_can_frame_t *f, hyq_sensors_t *s)
+{
+    switch (idx) {
+#define RPOS(L, U, l)                                                                \
+    case HYQ_CAN_IDX_ENC_POS_##U: {                                                  \
+        struct hyq_can_enc_pos_##l##_t m;                                            \
+        hyq_can_enc_pos_##l##_unpack(&m, f->data, f->len);                           \
+        s->q[HYQ_JIDX(L, HYQ_HAA)] = hyq_can_enc_pos_##l##_pos_haa_decode(m.pos_haa);    \
+        s->q[HYQ_JIDX(L, HYQ_HFE)] = hyq_can_enc_pos_##l##_pos_hfe_decode(m.pos_hfe);    \
+        s->q[HYQ_JIDX(L, HYQ_KFE)] = hyq_can_enc_pos_##l##_pos_kfe_decode(m.pos_kfe);    \
+        return BIT_POS(L);                                                           \
+    }                                                                                \
+    case HYQ_CAN_IDX_ENC_VEL_##U: {                                                  \
+        struct hyq_can_enc_vel_##l##_t m;                                            \
+        hyq_can_enc_vel_##l##_unpack(&m, f->data, f->len);                           \
+        s->qd[HYQ_JIDX(L, HYQ_HAA)] = hyq_can_enc_vel_##l##_vel_haa_decode(m.vel_haa); \
+        s->qd[HYQ_JIDX(L, HYQ_HFE)] = hyq_can_enc_vel_##l##_vel_hfe_decode(m.vel_hfe); \
+        s->qd[HYQ_JIDX(L, HYQ_KFE)] = hyq_can_enc_vel_##l##_vel_kfe_decode(m.vel_kfe); \
+        return BIT_VEL(L);                                                           \
+    }
+        LEGS(RPOS)
+#undef RPOS
+    case HYQ_CAN_IDX_LOADCELLS: {
+        struct hyq_can_loadcells_t m;
+        hyq_can_loadcells_unpack(&m, f->data, f->len);
+        s->grf[HYQ_LF] = hyq_can_loadcells_grf_lf_decode(m.grf_lf);
+        s->grf[HYQ_RF] = hyq_can_loadcells_grf_rf_decode(m.grf_rf);
+        s->grf[HYQ_LH] = hyq_can_loadcells_grf_lh_decode(m.grf_lh);
+        s->grf[HYQ_RH] = hyq_can_loadcells_grf_rh_decode(m.grf_rh);
+        return BIT_LOADCELLS;
+    }
+    case HYQ_CAN_IDX_IMU_ATT: {
+        struct hyq_can_imu_att_t m;
+        hyq_can_imu_att_unpack(&m, f->data, f->len);
+        s->trunk_rpy[0] = hyq_can_imu_att_roll_decode(m.roll);
+        s->trunk_rpy[1] = hyq_can_imu_att_pitch_decode(m.pitch);
+        s->trunk_rpy[2] = hyq_can_imu_att_yaw_decode(m.yaw);
+        return BIT_ATT;
+    }
+    case HYQ_CAN_IDX_IMU_RATE: {
+        struct hyq_can_imu_rate_t m;
+        hyq_can_imu_rate_unpack(&m, f->data, f->len);
+        s->trunk_omega[0] = hyq_can_imu_rate_omega_x_decode(m.omega_x);
+        s->trunk_omega[1] = hyq_can_imu_rate_omega_y_decode(m.omega_y);
+        s->trunk_omega[2] = hyq_can_imu_rate_omega_z_decode(m.omega_z);
+        return BIT_RATE;
+    }
+    case HYQ_CAN_IDX_TRUNK_HEIGHT: {
+        struct hyq_can_trunk_height_t m;
+        hyq_can_trunk_height_unpack(&m, f->data, f->len);
+        s->trunk_z = hyq_can_trunk_height_z_decode(m.z);
+        s->trunk_zd = hyq_can_trunk_height_zd_decode(m.zd);
+        return BIT_HEIGHT;
+    }
+    default:
+        return 0u;
+    }
+}
+
+uint32_t hyq_can_sensor_fresh(uint32_t mask)
+{
+    uint32_t fresh = 0;
+    if ((mask & 0xFFu) == 0xFFu)
+        fresh |= HYQ_FRESH_ENCODERS;
+    if (mask & BIT_LOADCELLS)
+        fresh |= HYQ_FRESH_LOADCELLS;
+    if ((mask & (BIT_ATT | BIT_RATE | BIT_HEIGHT)) == (BIT_ATT | BIT_RATE | BIT_HEIGHT))
+        fresh |= HYQ_FRESH_IMU;
+    return fresh;
+}
+
+int hyq_can_read_command(int idx, const hyq_can_frame_t *f, hyq_command_t *c)
+{
+    switch (idx) {
+#define RCMD(L, U, l)                                                                          \
+    case HYQ_CAN_IDX_VALVE_CMD_##U: {                                                          \
+        struct hyq_can_valve_cmd_##l##_t m;                                                    \
+        hyq_can_valve_cmd_##l##_unpack(&m, f->data, f->len);                                   \
+        c->tau[HYQ_JIDX(L, HYQ_HAA)] = hyq_can_valve_cmd_##l##_tau_haa_decode(m.tau_haa);      \
+        c->tau[HYQ_JIDX(L, HYQ_HFE)] = hyq_can_valve_cmd_##l##_tau_hfe_decode(m.tau_hfe);      \
+        c->tau[HYQ_JIDX(L, HYQ_KFE)] = hyq_can_valve_cmd_##l##_tau_kfe_decode(m.tau_kfe);      \
+        return L;                                                                              \
+    }
+        LEGS(RCMD)
+#undef RCMD
+    default:
+        return -1;
+    }
+}
+
+int hyq_can_read_sync(int idx, const hyq_can_frame_t *f, uint32_t *tick)
+{
+    if (idx != HYQ_CAN_IDX_SYNC)
+        return -1;
+    struct hyq_can_sync_t m;
+    hyq_can_sync_unpack(&m, f->data, f->len);
+    *tick = m.tick;
+    return 0;
+}
+
+int hyq_can_read_arm(int idx, const hyq_can_frame_t *f, uint8_t *request)
+{
+    if (idx != HYQ_CAN_IDX_ARM)
+        return -1;
+    struct hyq_can_arm_t m;
+    hyq_can_arm_unpack(&m, f->data, f->len);
+    *request = m.request;
+    return 0;
+}
+
+int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, uint8_t *fault, uint8_t *rejected)
+{
+#define RHB(NAME, name, node)                                  \
+    case HYQ_CAN_IDX_HEARTBEAT_##NAME: {                       \
+        struct hyq_can_heartbeat_##name##_t m;                 \
+        hyq_can_heartbeat_##name##_unpack(&m, f->data, f->len); \
+        *state = m.state;                                      \
+        *fault = m.fault;                                      \
+        *rejected = m.rejected;                                \
+        return (int)(node);                                    \
+    }
+    switch (idx) {
+        RHB(CTRL, ctrl, HYQ_CAN_NODE_CTRL)
+        RHB(LF, lf, HYQ_CAN_NODE_LEG_LF)
+        RHB(RF, rf, HYQ_CAN_NODE_LEG_RF)
+        RHB(LH, lh, HYQ_CAN_NODE_LEG_LH)
+        RHB(RH, rh, HYQ_CAN_NODE_LEG_RH)
+        RHB(FOOT, foot, HYQ_CAN_NODE_FOOT)
+        RHB(IMU, imu, HYQ_CAN_NODE_IMU)
+    default:
+        return -1;
+    }
+#undef RHB
+}

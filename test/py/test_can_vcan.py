@@ -1,0 +1,141 @@
+"""The bus on a real SocketCAN vcan (run by `make hil` inside the project's VM,
+which sets VCAN_IN_VM=1; skipped elsewhere, the python-can way).  vcan1 is
+used so the HIL trial's candump of vcan0 is not disturbed."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.skipif(os.environ.get("VCAN_IN_VM") != "1",
+                                reason="needs a real vcan: run `make hil` (sets VCAN_IN_VM=1)")
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+CTRL, SIM = REPO / "hyq_ctrl", REPO / "hyq_sim"
+IFACE = "vcan1"
+
+
+def start_sim(tmp_path, *args):
+    return subprocess.Popen([str(SIM), "--bus=can:%s" % IFACE, "--stats=%s" % (tmp_path / "sim.json"), "--quiet",
+                             *args], cwd=str(REPO), stderr=subprocess.PIPE, text=True)
+
+
+def ctrl(tmp_path, name, hal_args="", *args, timeout=300):
+    return subprocess.run([str(CTRL), "--hal=can:%s,stats=%s%s" % (IFACE, tmp_path / (name + ".json"), hal_args),
+                           "--mode=target", "--out=%s" % (tmp_path / name), "--no-plots", "--quiet", *args],
+                          cwd=str(REPO), capture_output=True, text=True, timeout=timeout)
+
+
+def ticks(trial_dir):
+    import hyq_log
+    ev, _, _ = hyq_log.iter_events(str(Path(trial_dir) / "trial.lcmlog"))
+    return [d for ch, d in ev if ch == "HYQ_TICK"]
+
+
+def test_python_can_round_trip_on_vcan():
+    import can
+    with can.Bus(interface="socketcan", channel=IFACE) as a, can.Bus(interface="socketcan", channel=IFACE) as b:
+        for i in range(50):
+            a.send(can.Message(arbitration_id=0x100 + i, data=bytes([i] * 8), is_extended_id=False))
+            m = b.recv(timeout=2.0)
+            assert m is not None and m.arbitration_id == 0x100 + i and m.data == bytes([i] * 8)
+
+
+def test_missing_interface_names_the_fix(tmp_path):
+    p = subprocess.run([str(CTRL), "--hal=can:nosuch7", "--out=%s" % tmp_path, "--quiet", "--no-plots"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "ip link add dev nosuch7 type vcan" in p.stderr
+
+
+def test_no_simulator_times_out_with_sim_lost(tmp_path):
+    t0 = time.time()
+    p = ctrl(tmp_path, "c", ",connect=500", "--duration=1", timeout=60)
+    assert p.returncode == 2 and "no answer" in p.stderr and "SIM_LOST" in p.stderr
+    assert time.time() - t0 < 30
+
+
+def test_simulator_without_controller_stops(tmp_path):
+    sim = start_sim(tmp_path, "--start-timeout=0.5")
+    assert sim.wait(timeout=60) == 3
+    assert "controller lost" in sim.stderr.read()
+
+
+def test_simulator_killed_mid_trial_is_reported(tmp_path):
+    sim = start_sim(tmp_path)
+    box = {}
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", ",timeout=500", "--duration=120")))
+    th.start()
+    time.sleep(6.0)
+    os.kill(sim.pid, signal.SIGKILL)
+    sim.wait(timeout=30)
+    th.join(timeout=120)
+    p = box["p"]
+    assert p.returncode == 1 and "simulator lost" in p.stderr and "SIM_LOST" in p.stderr
+    s = json.loads((tmp_path / "c.json").read_text())
+    assert s["timeouts"] == 1 and 0 < s["ticks"] < 120 * 250
+
+
+def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
+    """While a trial runs over vcan1, garbage is put on the bus: a valve
+    command with a bad CRC, a replayed SYNC, a SYNC of the wrong length, an
+    unknown id, an extended id, a sensor frame with a bad CRC.  Both ends
+    reject and count each; the trial is bit for bit the clean vbus trial."""
+    import can
+    sim = start_sim(tmp_path)
+    box = {}
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=4")))
+    with can.Bus(interface="socketcan", channel=IFACE) as bus:
+        th.start()
+        first = {}
+        end = time.time() + 60
+        while len(first) < 3 and time.time() < end:  # wait for the trial's own frames
+            m = bus.recv(timeout=1.0)
+            if m is not None and m.arbitration_id in (0x001, 0x022, 0x023):
+                first[m.arbitration_id] = bytes(m.data)  # the latest: a replay is then stale, never "next"
+        assert len(first) == 3, "the trial did not start"
+        sync, cmd, pos = first[0x001], first[0x022], first[0x023]
+        bad = [
+            (0x022, bytes([cmd[0] ^ 0xFF]) + cmd[1:], False),   # VALVE_CMD_LF, bad CRC
+            (0x001, sync, False),                               # replayed SYNC: stale counter
+            (0x001, sync[:4], False),                           # SYNC, wrong length
+            (0x7FF, b"\x01\x02", False),                        # unknown id
+            (0x022, cmd, True),                                 # extended id
+            (0x023, bytes([pos[0] ^ 0x55]) + pos[1:], False),   # ENC_POS_LF to the controller, bad CRC
+        ]
+        for arb, data, ext in bad:
+            bus.send(can.Message(arbitration_id=arb, data=data, is_extended_id=ext))
+    th.join(timeout=300)
+    assert sim.wait(timeout=60) == 0
+    p = box["p"]
+    assert p.returncode == 0, p.stderr
+    s = json.loads((tmp_path / "sim.json").read_text())
+    c = json.loads((tmp_path / "c.json").read_text())
+    assert s["bad_crc"] >= 1 and s["bad_length"] >= 1 and s["repeated"] + s["wrong_sequence"] >= 1
+    assert s["unknown_id"] >= 2 and c["unknown_id"] >= 2 and c["bad_crc"] >= 1
+    assert s["missed_commands"] == 0 and c["timeouts"] == 0
+    ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=4", "--out=%s" % (tmp_path / "v"),
+                          "--no-plots", "--quiet"], cwd=str(REPO), capture_output=True, text=True, timeout=300)
+    assert ref.returncode == 0
+    assert ticks(tmp_path / "c") == ticks(tmp_path / "v")
+
+
+def test_realtime_mode_reports_rate_and_jitter(tmp_path):
+    """--realtime paces the simulator at 250 Hz of the wall clock; the trial is
+    unchanged (lock-step), the achieved rate and jitter are reported."""
+    sim = start_sim(tmp_path, "--realtime")
+    p = ctrl(tmp_path, "c", "", "--duration=2")
+    assert p.returncode == 0, p.stderr
+    assert sim.wait(timeout=60) == 0
+    s = json.loads((tmp_path / "sim.json").read_text())
+    assert s["realtime"] is True and s["ticks"] == 499
+    assert 0 < s["rate_hz"] <= 252.0          # never faster than the wall clock allows
+    assert s["period_jitter_ms"] >= 0.0
+    ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=2", "--out=%s" % (tmp_path / "v"),
+                          "--no-plots", "--quiet"], cwd=str(REPO), capture_output=True, text=True, timeout=300)
+    assert ref.returncode == 0 and ticks(tmp_path / "c") == ticks(tmp_path / "v")
