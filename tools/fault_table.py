@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Run a trained PSE trial once per fault and tabulate the outcomes (docs/faults.md).
+
+Every fault that has a time starts at 165 s, in the test phase, when the network alone
+drives; drop and dup act on the whole trial. Each row is one real trial of ./hyq_ctrl.
+
+  tools/fault_table.py --out=DIR [--jobs=N] [--hal=ode] [-- EXTRA-HYQ_CTRL-OPTIONS]
+"""
+import argparse
+import concurrent.futures as cf
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+FAULTS = [
+    None,
+    "delay:5:165:1", "delay:15:165:1",
+    "drop:0.02", "drop:0.2", "dup:0.2",
+    "freeze:loadcells:165:0.016", "freeze:loadcells:165:1", "freeze:encoders:165:1", "freeze:imu:165:1",
+    "nan:encoders:165", "nan:loadcells:165", "nan:imu:165",
+    "push:165:150:0.2:y", "push:165:300:0.2:y", "push:165:300:0.2:x", "push:165:1000:0.3:y",
+]
+
+
+def run(ctrl, out, fault, hal, extra):
+    name = (fault or "none").replace(":", "_")
+    d = out / name
+    cmd = [str(ctrl), "--hal=" + hal, "--out=%s" % d, "--no-plots", "--quiet", *extra]
+    if fault:
+        cmd.append("--fault=" + fault)
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        return fault, None, p.stderr.strip()
+    return fault, json.loads((d / "summary.json").read_text()), ""
+
+
+def outcome(s):
+    if s["faults"]:
+        f = s["faults"][0]
+        return "safe mode: %s at %.3f s (tick %d)%s" % (
+            f["name"], f["t"], f["tick"], ", then fell at %.2f s" % s["fall_time_s"] if s["fell"] else "")
+    if s["fell"]:
+        return "fell at %.2f s" % s["fall_time_s"]
+    return "survived"
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    extra = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1:]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--hal", default="ode")
+    ap.add_argument("--ctrl", default=str(REPO / "hyq_ctrl"))
+    a = ap.parse_args(argv)
+    if a.jobs < 1:
+        ap.error("--jobs must be >= 1")
+    if not os.access(a.ctrl, os.X_OK):
+        ap.error("no controller at %s (make sim)" % a.ctrl)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with cf.ThreadPoolExecutor(a.jobs) as ex:
+        results = list(ex.map(lambda f: run(a.ctrl, out, f, a.hal, extra), FAULTS))
+    lines = ["| fault | outcome | NRMSE test | test freq [Hz] |", "| --- | --- | --- | --- |"]
+    for fault, s, err in results:
+        if s is None:
+            lines.append("| `%s` | did not run: %s | | |" % (fault, err))
+            continue
+        nr = s["nrmse"]["test"]
+        fr = s["gait"]["test_freq_hz"]
+        lines.append("| `%s` | %s | %s | %s |" % (fault or "(none)", outcome(s),
+                                                 "%.4f" % nr if nr is not None else "-",
+                                                 "%.3f" % fr if fr is not None else "-"))
+    table = "\n".join(lines) + "\n"
+    (out / "fault_table.md").write_text(table)
+    print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
