@@ -109,12 +109,12 @@ sim: deps venv $(GENERATED)
 # ---------------------------------------------------------------- tests
 # test/c/test_*.c: CMocka unit tests of the firmware (fake clock, fake sensors).
 C_TESTS := $(patsubst test/c/%.c,$(BUILD)/test/%,$(wildcard test/c/test_*.c))
-$(BUILD)/test/%: test/c/%.c $(BUILD)/libhyqfw.a $(wildcard test/c/*.h)
+$(BUILD)/test/%: test/c/%.c $(BUILD)/libhyqfw.a $(wildcard test/c/*.h firmware/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Itest/c $< -o $@ $(BUILD)/libhyqfw.a -lcmocka -lm
 # test/sim/test_*.c: CMocka tests of the simulator through its C API.
 SIM_TESTS := $(patsubst test/sim/%.c,$(BUILD)/test/sim/%,$(wildcard test/sim/test_*.c))
-$(BUILD)/test/sim/%: test/sim/%.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
+$(BUILD)/test/sim/%: test/sim/%.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(wildcard test/sim/*.h sim_bridge/*.h)
 	@mkdir -p $(dir $@)
 	$(CXX) -x c -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) $(INC) -c $< -o $@.o
 	$(CXX) $(LDFLAGS) $@.o -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS) -lcmocka

@@ -35,6 +35,9 @@ static inline hyq_sim_config_t test_config(void)
     hyq_sim_config_t c;
     hyq_sim_config_default(&c);
     c.urdf_path = test_urdf();
+    /* Tests set a torque once and step many ticks: the valve watchdog (tested on
+     * its own in test_sim_valve_watchdog.c) would take over after 5 ticks. */
+    c.valve_watchdog_ticks = 0;
     return c;
 }
 

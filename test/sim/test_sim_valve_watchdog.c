@@ -11,6 +11,9 @@ static void test_silence_beyond_the_limit_gives_damping(void **state)
 {
     (void)state;
     hyq_sim_config_t c = test_config();
+    hyq_sim_config_t d;
+    hyq_sim_config_default(&d);
+    c.valve_watchdog_ticks = d.valve_watchdog_ticks; /* the default, on */
     c.torque_bandwidth_hz = 0.0; /* ideal actuator: what the valves do shows at once */
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
