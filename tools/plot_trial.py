@@ -117,31 +117,42 @@ def divergent_mask(log):
 
 
 def plot_limit_cycle(log, path, leg="LF"):
+    """Paper Fig. 7: (a) joint space HFE vs KFE, as the authors' viewer drew it; (b) the KFE
+    phase portrait (angle vs speed), a closed cycle even when trotting in place, where (a)
+    degenerates to a line because the foot moves only vertically."""
     li = hyq_log.LEGS.index(leg)
     hfe, kfe = 3 * li + 1, 3 * li + 2
-    net_hfe, net_kfe = 2 * li, 2 * li + 1
+    net_hfe, net_kfe, net_kfe_d = 2 * li, 2 * li + 1, 8 + 2 * li + 1
     div, drive, thr = divergent_mask(log)
-    fig, ax = plt.subplots(figsize=(6, 5.5))
-    ax.plot(log["q_target"][:, kfe], log["q_target"][:, hfe], color="tab:blue", lw=1.6, zorder=3, label="target (RCF)")
     yp = log["y_pred"]
-    if np.any(drive):
-        first_div = int(np.argmax(div)) if np.any(div) else len(div)
-        ok = drive.copy()
-        ok[first_div:] = False
-        ax.plot(yp[ok, net_kfe], yp[ok, net_hfe], color="tab:orange", lw=0.8, label="prediction")
-        if np.any(div):
-            late = drive.copy()
-            late[:first_div] = False
-            ax.plot(yp[late, net_kfe], yp[late, net_hfe], color="tab:green", lw=0.8,
-                    label="prediction after divergence (t > %.1f s)" % log.t[first_div])
-        last = np.flatnonzero(drive)[-1]
-        ax.plot(yp[last, net_kfe], yp[last, net_hfe], "ko", ms=6, label="end of trial")
-    ax.set_xlabel("%s KFE [rad]" % leg)
-    ax.set_ylabel("%s HFE [rad]" % leg)
-    ax.set_title(_title(log, "Limit cycle %s" % leg))
-    ax.legend(fontsize=7)
+    panels = (
+        ("%s KFE [rad]" % leg, "%s HFE [rad]" % leg, log["q_target"][:, kfe], log["q_target"][:, hfe], net_kfe, net_hfe),
+        ("%s KFE [rad]" % leg, "%s KFE speed [rad/s]" % leg, log["q_target"][:, kfe], log["qd_target"][:, kfe],
+         net_kfe, net_kfe_d),
+    )
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for ax, (xl, yl, tx, ty, px, py) in zip(axes, panels):
+        ax.plot(tx, ty, color="tab:blue", lw=1.6, zorder=3, label="target (RCF)")
+        if np.any(drive):
+            first_div = int(np.argmax(div)) if np.any(div) else len(div)
+            ok = drive.copy()
+            ok[first_div:] = False
+            ax.plot(yp[ok, px], yp[ok, py], color="tab:orange", lw=0.6, label="prediction")
+            if np.any(div):
+                late = drive.copy()
+                late[:first_div] = False
+                ax.plot(yp[late, px], yp[late, py], color="tab:green", lw=0.6,
+                        label="prediction after divergence (t > %.1f s)" % log.t[first_div])
+            last = np.flatnonzero(drive)[-1]
+            ax.plot(yp[last, px], yp[last, py], "ko", ms=6, label="end of trial")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.legend(fontsize=7)
+    axes[0].set_title("joint space", fontsize=9)
+    axes[1].set_title("KFE phase portrait", fontsize=9)
+    fig.suptitle(_title(log, "Limit cycle %s" % leg))
     fig.tight_layout(rect=(0, 0.05, 1, 1))
-    return _save(fig, path, "divergent: smoothed NRMSE > %.3f (%.0fx closing median, min %.2f)"
+    return _save(fig, path, "network-driven ticks only; divergent: smoothed NRMSE > %.3f (%.0fx closing median, min %.2f)"
                  % (thr, DIVERGE_FACTOR, DIVERGE_MIN))
 
 

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Figures of robustness sweeps: per arm (PSE green, RSE red), against a swept variable.
+
+  tools/sweep_report.py --out=FIG.png [--x=delay_ticks|speed] [--label=NAME=DIR ...] DIR [DIR ...]
+
+Each DIR is a campaign (tools/campaign.py) with results.csv. Panels: the share of trials that
+held the gait (Wilson 95 % interval), the test-phase NRMSE, the test-phase trot frequency and the
+phase drift of the predicted front-foot heights (median and interquartile range over seeds).
+Several DIRs with different --x values are pooled, e.g. push sweeps that differ by force only:
+then give --x=label and a --label=VALUE=DIR per campaign.
+"""
+import argparse
+import csv
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from campaign import wilson  # noqa: E402
+
+COLORS = {"pse": "tab:green", "rse": "tab:red"}
+
+
+def load(dirs, x, labels):
+    rows = []
+    for d in dirs:
+        path = Path(d) / "results.csv"
+        if not path.is_file():
+            raise SystemExit("sweep_report: no results.csv in %s" % d)
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                r["_x"] = float(labels[str(d)]) if x == "label" else float(r[x])
+                rows.append(r)
+    return rows
+
+
+def held(row):
+    """A results.csv row (strings) that completed without falling."""
+    return row["status"] == "ok" and row["fell"] == "False"
+
+
+def num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dirs", nargs="+")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--x", default="delay_ticks", help="results.csv column, or 'label'")
+    ap.add_argument("--xlabel", default=None)
+    ap.add_argument("--label", action="append", default=[], help="VALUE=DIR (with --x=label)")
+    ap.add_argument("--title", default="")
+    a = ap.parse_args(argv)
+    labels = {}
+    for item in a.label:
+        if "=" not in item:
+            ap.error("--label takes VALUE=DIR")
+        v, d = item.split("=", 1)
+        labels[d] = v
+    if a.x == "label" and set(map(str, a.dirs)) - set(labels):
+        ap.error("--x=label needs a --label=VALUE=DIR for every DIR")
+    rows = load(a.dirs, a.x, labels)
+    by = defaultdict(list)
+    for r in rows:
+        by[(r["stance"], r["_x"])].append(r)
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+    for stance in ("pse", "rse"):
+        xs = sorted({x for s, x in by if s == stance})
+        if not xs:
+            continue
+        c = COLORS[stance]
+        rate, lo, hi = [], [], []
+        for x in xs:
+            rs = [r for r in by[(stance, x)] if r["status"] == "ok"]
+            k = sum(held(r) for r in rs)
+            l, h = wilson(k, len(rs)) if rs else (np.nan, np.nan)
+            rate.append(k / len(rs) if rs else np.nan), lo.append(l), hi.append(h)
+        off = -0.01 if stance == "pse" else 0.01
+        span = (max(xs) - min(xs)) or 1.0
+        xo = np.array(xs) + off * span
+        axes[0].errorbar(xo, rate, yerr=[np.array(rate) - lo, np.array(hi) - rate], color=c, marker="o",
+                         capsize=3, label=stance.upper())
+        for ax, col in zip(axes[1:], ("nrmse_test", "test_freq_hz", "phase_drift_rad")):
+            q = [np.nanpercentile([num(r[col]) for r in by[(stance, x)]] or [np.nan], [25, 50, 75]) for x in xs]
+            q = np.array(q)
+            ax.plot(xo, q[:, 1], color=c, marker="o", label=stance.upper())
+            ax.fill_between(xo, q[:, 0], q[:, 2], color=c, alpha=0.2)
+    titles = ("held the gait (Wilson 95 %)", "NRMSE, test phase", "trot frequency, test phase [Hz]",
+              "phase drift of predicted front feet [rad]")
+    for ax, t in zip(axes, titles):
+        ax.set_title(t, fontsize=9)
+        ax.set_xlabel(a.xlabel or a.x)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[0].legend(fontsize=8)
+    n = {s: sum(len(v) for (st, _), v in by.items() if st == s) for s in ("pse", "rse")}
+    fig.suptitle("%s  (%d PSE, %d RSE trials; lines: median, bands: interquartile range over seeds)"
+                 % (a.title, n["pse"], n["rse"]), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(a.out, dpi=110)
+    print(a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
