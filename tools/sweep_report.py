@@ -31,7 +31,8 @@ def load(dirs, x, labels):
     for d in dirs:
         path = Path(d) / "results.csv"
         if not path.is_file():
-            raise SystemExit("sweep_report: no results.csv in %s" % d)
+            sys.stderr.write("sweep_report: no results.csv in %s\n" % d)
+            sys.exit(2)
         with open(path) as f:
             for r in csv.DictReader(f):
                 r["_x"] = float(labels[str(d)]) if x == "label" else float(r[x])
