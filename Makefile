@@ -137,8 +137,11 @@ test-san: deps
 	@tools/setup_deps.sh clang-14 libclang-rt-14-dev
 	$(MAKE) --no-print-directory BUILD=$(BUILD)/san CC=clang-14 CXX=clang++-14 \
 	    OPT="$(SAN_FLAGS)" LDFLAGS="$(SAN_FLAGS)" run-san-tests
-run-san-tests: $(C_TESTS) $(SIM_TESTS)
-	@set -e; for t in $(C_TESTS) $(SIM_TESTS); do \
+# test_rls_long (10^6 float64-checked updates) repeats test_rls's code paths for
+# numerics; under the sanitizers it would only add minutes.
+SAN_TESTS = $(filter-out %/test_rls_long,$(C_TESTS)) $(SIM_TESTS)
+run-san-tests: $(SAN_TESTS)
+	@set -e; for t in $(SAN_TESTS); do \
 	    echo "== [asan+ubsan] $$t"; HYQ_URDF=$(URDF) ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
 	    UBSAN_OPTIONS=print_stacktrace=1 $$t; done
 
