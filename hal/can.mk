@@ -17,9 +17,13 @@ $(CAN_GEN)/.ok: $(CAN_DBC) hal/can/gen_can_meta.py $(VENV)/.ok
 
 # Firmware-usable: compiled with the firmware's flags.
 CAN_FW_OBJS := $(BUILD)/can/hyq_can.o $(BUILD)/hal/can/can_e2e.o $(BUILD)/hal/can/hyq_can_map.o
+# -Wno-double-promotion for this generated file only: even with --use-float,
+# cantools (no option changes it) passes roundf() results to its helper
+# cantools_*_from_double(double); float -> double is exact, and clang (not gcc)
+# flags the call.  Our own code keeps the warning.
 $(BUILD)/can/hyq_can.o: $(CAN_GEN)/.ok
 	@mkdir -p $(dir $@)
-	$(CC) $(FW_CFLAGS) -c $(CAN_GEN)/hyq_can.c -o $@
+	$(CC) $(FW_CFLAGS) -Wno-double-promotion -c $(CAN_GEN)/hyq_can.c -o $@
 $(BUILD)/hal/can/can_e2e.o $(BUILD)/hal/can/hyq_can_map.o: $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) firmware/hyq_types.h
 	@mkdir -p $(dir $@)
 	$(CC) $(FW_CFLAGS) -c $< -o $@
@@ -30,8 +34,9 @@ $(BUILD)/libhyqcan.a: $(CAN_FW_OBJS)
 	    echo "error: the CAN codec references the heap" >&2; rm -f $@; exit 1; fi
 
 # Host side: transports and the simulated nodes.
-CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_sim_nodes.o
-$(CAN_HOST_OBJS): $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h sim_bridge/hyq_sim.h
+CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_sim_nodes.o \
+                 $(BUILD)/hal/can/can_frame_faults.o
+$(CAN_HOST_OBJS): $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h sim_bridge/hyq_sim.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
 CAN_OBJS := $(CAN_FW_OBJS) $(CAN_HOST_OBJS)
@@ -42,23 +47,23 @@ HAL_OBJS += $(CAN_OBJS)
 hyq_ctrl: $(CAN_OBJS)
 
 # ./hyq_sim: the ODE HyQ behind the bus.
-$(BUILD)/sim_bridge/bus/hyq_sim_main.o: sim_bridge/bus/hyq_sim_main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/host/cli.h
+$(BUILD)/sim_bridge/bus/hyq_sim_main.o: sim_bridge/bus/hyq_sim_main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h hal/host/cli.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Ihal/host -c $< -o $@
 HYQ_SIM_DEPS := $(BUILD)/sim_bridge/bus/hyq_sim_main.o $(BUILD)/hal/host/cli.o $(BUILD)/hal/hal_registry.o \
-                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(CAN_OBJS)
+                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
 hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
-	$(CXX) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
+	$(CXX) $(LDFLAGS) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
 PROGRAMS += hyq_sim
 
 # ---- tests: test/c/test_can_*.c are CMocka tests of the bus; this rule (a
 # shorter stem than the top-level one) links them with the codec, transports
 # and the in-process simulator.  The top-level test-c runs them.
-CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o
+CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o
 $(BUILD)/test/test_can_%: test/c/test_can_%.c $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(CAN_HDRS)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@.o
-	$(CXX) $@.o -o $@ $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lcmocka -lm
+	$(CXX) $(LDFLAGS) $@.o -o $@ $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lcmocka -lm
 EXTRA_TESTS += $(BUILD)/libhyqcan.a
 
 # ---- hardware in the loop: two processes over a real vcan (in a VM when the

@@ -40,6 +40,21 @@ void hal_world_options_default(hal_world_options_t *o);
 typedef struct hal hal_t;
 typedef struct hal_fault_spec hal_fault_spec_t; /* hal_fault.h */
 
+/* What the world side reports about itself (summary.json "hal_health"): the
+ * valve watchdog's trips and the bus faults, each with the tick it was first
+ * seen (CMD_TIMEOUT, BUS_OFF, FRAME_ERRORS, SIM_LOST: fault_codes.h). */
+#define HAL_HEALTH_MAX_FAULTS 4
+typedef struct {
+    int n_faults;
+    struct { uint8_t code; uint32_t tick; } faults[HAL_HEALTH_MAX_FAULTS]; /* in the order seen */
+    int64_t valve_timeouts;       /* trips of the valve watchdog; -1 = not known here */
+    /* bus backends only (0 otherwise) */
+    uint64_t frames_rejected, frames_lost;
+    uint64_t ticks_degraded;      /* ticks that went on without every sensor frame */
+    uint64_t ticks_silent;        /* ticks without any frame (bus up) */
+    uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks; /* injected */
+} hal_health_t;
+
 typedef struct {
     const char *name;
     const char *help;             /* one line: what ARGS means */
@@ -53,9 +68,12 @@ typedef struct {
     /* Optional.  External force on the trunk, world axes [N], until changed (tau_ext). */
     int  (*push)(hal_t *h, const double f_world[3]);
     /* Optional.  Faults only the backend can make (frame corruption, bus-off,
-     * killing the simulator process): 0, or -ENOTSUP. */
+     * killing the simulator process; drop and dup at the frame level): 0, or
+     * -ENOTSUP (h->error may say why). */
     int  (*inject)(hal_t *h, const hal_fault_spec_t *fault);
     void (*close)(hal_t *h);
+    /* Optional.  The world side's own faults and counters so far. */
+    int  (*health)(hal_t *h, hal_health_t *out);
 } hal_ops_t;
 
 #define HAL_PRIV_BYTES 256

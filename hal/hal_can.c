@@ -12,7 +12,13 @@
  *        trial a two-process run over vcan gives.
  *
  * One tick: read_sensors sends SYNC(k) and waits (lock-step, with a timeout)
- * for the 12 sensor frames; write_command sends the 4 valve frames.  The clock
+ * for the 12 sensor frames; write_command sends the 4 valve frames.  A tick
+ * whose frames did not all arrive valid goes on with the groups that did (the
+ * rest not fresh: the firmware's watchdog decides); it does not wait for a
+ * frame that arrived rejected.  SIM_LOST only after BUS_LOST_TICKS ticks in a
+ * row without any frame.  Frame-level faults (--fault=corrupt|drop|dup|busoff,
+ * and kill-sim on vbus) are injected here, on both directions
+ * (can/can_frame_faults.h).  The clock
  * is the tick number (k * 4 ms), so the trial does not depend on the wall
  * clock; kernel time stamps measure the round trip.  No ground truth over the
  * bus: the controller's logs use the IMU height and attitude.
@@ -25,16 +31,23 @@
 #include <string.h>
 #include <time.h>
 
+#include "can/can_frame_faults.h"
 #include "can/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "can/can_vbus.h"
 #include "can/hyq_can_map.h"
 #include "fault_codes.h"
+#include "hal_fault.h"
+#include "hyq_sim.h"
 
 #define DEFAULT_TIMEOUT_MS 1000
 #define DEFAULT_CONNECT_MS 15000
 #define ARM_RETRY_MS 250
 #define DEFAULT_SPIN_US 0 /* measured in the TCG VM: sleeping beats spinning there */
+/* SIM_LOST after this many ticks in a row without any frame from the nodes
+ * (100 ms at 250 Hz; the bus up).  Over can:IFACE the first silent tick waits
+ * timeout=MS, the following ones timeout / BUS_LOST_TICKS each. */
+#define BUS_LOST_TICKS 25u
 
 typedef struct {
     can_transport_t tr;
@@ -54,8 +67,37 @@ typedef struct {
     uint32_t heartbeats;
     /* lock-step round trip SYNC sent -> last sensor frame received (kernel time stamps) */
     uint64_t rtt_n, rtt_sum_us, rtt_max_us;
-    uint64_t timeouts;
+    uint64_t timeouts;            /* ticks that ended at their deadline with frames missing */
+    /* degraded operation */
+    hyq_sensors_t last;           /* every sensor group's last received value */
+    uint32_t silent_ticks;        /* ticks in a row without any frame */
+    uint64_t ticks_degraded, ticks_silent;
+    int bus_off;
+    hal_health_t faults;          /* only n_faults / faults[] used: the bus faults seen */
+    /* injected faults (--fault=...), active between connect and shutdown */
+    can_ff_t ff;
+    int faults_on;
+    hyq_can_frame_t dup_rx;
+    int have_dup_rx;
 } hal_bus_t;
+
+/* Injected faults act from the second tick on: the controller starts from
+ * one complete sensor set, as the struct-level faults (hal_fault.c) do. */
+static int faulting(const hal_bus_t *b) { return b->faults_on && b->tick > 0; }
+
+/* Records a bus fault (CMD_TIMEOUT, BUS_OFF, FRAME_ERRORS, SIM_LOST) the first time it is seen. */
+static void bus_fault(hal_bus_t *b, uint8_t code)
+{
+    hal_health_t *hl = &b->faults;
+    for (int i = 0; i < hl->n_faults; i++)
+        if (hl->faults[i].code == code)
+            return;
+    if (hl->n_faults < HAL_HEALTH_MAX_FAULTS) {
+        hl->faults[hl->n_faults].code = code;
+        hl->faults[hl->n_faults].tick = b->tick;
+        hl->n_faults++;
+    }
+}
 
 static uint64_t wall_us(void)
 {
@@ -85,7 +127,7 @@ static void log_frame(hal_bus_t *b, const hyq_can_frame_t *f)
 }
 
 /* Sends, retrying while the transmit queue is full (bounded by the timeout). */
-static int bus_send(hal_bus_t *b, const hyq_can_frame_t *f)
+static int bus_send_raw(hal_bus_t *b, const hyq_can_frame_t *f)
 {
     const uint64_t end = mono_ms() + (uint64_t)b->timeout_ms;
     for (;;) {
@@ -101,13 +143,57 @@ static int bus_send(hal_bus_t *b, const hyq_can_frame_t *f)
     }
 }
 
-/* The vbus pump: the simulated nodes handle what the controller sent. */
+/* Sends through the fault injector: a bus-off controller sends nothing; a
+ * frame may be dropped, corrupted or sent twice. */
+static int bus_send(hal_bus_t *b, const hyq_can_frame_t *f)
+{
+    if (!faulting(b))
+        return bus_send_raw(b, f);
+    if (can_ff_bus_off(&b->ff, b->tick)) {
+        b->ff.counts.busoff_frames++;
+        return 0;
+    }
+    hyq_can_frame_t g = *f;
+    const int copies = can_ff_filter(&b->ff, &g);
+    for (int i = 0; i < copies; i++) {
+        int rc = bus_send_raw(b, &g);
+        if (rc != 0)
+            return rc;
+    }
+    return 0;
+}
+
+/* Receives through the fault injector: 1 = a frame, 0 = none waiting,
+ * 2 = a frame arrived but the injector dropped it (its id is in *f), -errno. */
+static int bus_recv(hal_bus_t *b, hyq_can_frame_t *f, uint64_t *ts)
+{
+    if (b->have_dup_rx) {
+        *f = b->dup_rx;
+        b->have_dup_rx = 0;
+        return 1;
+    }
+    int r = can_recv(&b->tr, f, ts);
+    if (r != 1 || !faulting(b))
+        return r;
+    const int copies = can_ff_filter(&b->ff, f);
+    if (copies == 2) {
+        b->dup_rx = *f;
+        b->have_dup_rx = 1;
+    }
+    return copies == 0 ? 2 : 1;
+}
+
+/* The vbus pump: the simulated nodes handle what the controller sent
+ * (a killed simulator takes it and answers nothing). */
 static void nodes_pump(void *user)
 {
     hal_bus_t *b = user;
     hyq_can_frame_t f, out[CAN_SIM_MAX_REPLY];
     uint64_t ts;
+    const int dead = faulting(b) && can_ff_sim_dead(&b->ff, b->tick);
     while (can_recv(&b->peer, &f, &ts) == 1) {
+        if (dead)
+            continue;
         const int n = can_sim_nodes_on_frame(&b->nodes, &f, out);
         for (int i = 0; i < n; i++)
             if (can_send(&b->peer, &out[i]) == 0)
@@ -124,6 +210,8 @@ static void on_heartbeat(hal_bus_t *b, int idx, const hyq_can_frame_t *f)
         b->node_fault[node] = fault;
         b->node_rejected[node] = rej;
         b->heartbeats++;
+        if (fault != HYQ_FAULT_NONE)
+            bus_fault(b, fault); /* e.g. the valve watchdog's CMD_TIMEOUT */
     }
 }
 
@@ -235,12 +323,14 @@ static int open_common(hal_t *h, hal_bus_t *b, const hal_world_options_t *w)
 {
     hyq_can_endpoint_init(&b->ep, HYQ_CAN_MASK_CTRL);
     b->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
+    can_ff_init(&b->ff, w->seed);
     h->priv = b;
     int rc = bus_connect(h, b);
     if (rc != 0) {
         h->ops->close(h);
         h->priv = NULL;
     }
+    b->faults_on = rc == 0; /* the connect handshake itself is never faulted */
     return rc;
 }
 
@@ -290,12 +380,61 @@ static int vbus_open(hal_t *h, const char *args, const hal_world_options_t *w)
     return open_common(h, b, w);
 }
 
+/* Reads what is waiting from earlier ticks without waiting: late heartbeats,
+ * duplicates, stale sensor frames (accepted for their counters, not used). */
+static void drain(hal_bus_t *b, int act)
+{
+    hyq_can_frame_t f;
+    uint64_t ts;
+    hyq_sensors_t scratch;
+    int r;
+    while ((r = bus_recv(b, &f, &ts)) > 0) {
+        if (r != 1 || !act)
+            continue;
+        const int idx = hyq_can_accept(&b->ep, &f);
+        if (idx >= 0 && !hyq_can_read_sensor(idx, &f, &scratch))
+            on_heartbeat(b, idx, &f);
+    }
+}
+
+/* The sensor-frame bit of a frame's id (0: not a sensor frame), whatever its payload. */
+static uint32_t sensor_slot(const hyq_can_frame_t *f)
+{
+    hyq_sensors_t scratch;
+    const int idx = hyq_can_msg_index(f->id);
+    return idx >= 0 ? hyq_can_read_sensor(idx, f, &scratch) : 0u;
+}
+
+/* A tick of a bus-off controller: nothing goes out, nothing comes in. */
+static int bus_off_tick(hal_bus_t *b, hyq_sensors_t *out, uint64_t *now_us)
+{
+    if (!b->bus_off) {
+        b->bus_off = 1;
+        b->tr.health.bus_off_count++;
+        bus_fault(b, HYQ_FAULT_BUS_OFF);
+    }
+    b->tr.health.state = CAN_BUS_OFF;
+    b->ff.counts.busoff_ticks++;
+    drain(b, 0);
+    *out = b->last;
+    out->fresh = 0u;
+    *now_us = b->tick * b->tick_us;
+    return 0;
+}
+
 static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
 {
     hal_bus_t *b = h->priv;
     hyq_can_frame_t f;
     if (b->vbus)
         b->vbus->now_us = b->tick * b->tick_us;
+    if (faulting(b) && can_ff_bus_off(&b->ff, b->tick))
+        return bus_off_tick(b, out, now_us);
+    if (b->bus_off) { /* recovered (restart-ms) */
+        b->bus_off = 0;
+        b->tr.health.state = CAN_BUS_ERROR_ACTIVE;
+    }
+    drain(b, 1);
     hyq_can_make_sync(&b->ep, b->tick, &f);
     const uint64_t t_sync = wall_us();
     int rc = bus_send(b, &f);
@@ -308,12 +447,16 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         snprintf(h->error, sizeof(h->error), "send SYNC: %s", strerror(-rc));
         return rc;
     }
-    uint32_t mask = 0;
+    /* mask: sensor frames accepted; seen: sensor frames that arrived rejected
+     * (or were dropped on arrival) -- nothing more will come for those */
+    uint32_t mask = 0, seen = 0;
+    int any = 0;
     uint64_t last_ts = 0;
-    const uint64_t end = mono_ms() + (uint64_t)b->timeout_ms;
-    while (mask != HYQ_CAN_SENSOR_ALL) {
+    const int wait_ms = b->silent_ticks ? (b->timeout_ms + (int)BUS_LOST_TICKS - 1) / (int)BUS_LOST_TICKS : b->timeout_ms;
+    const uint64_t end = mono_ms() + (uint64_t)wait_ms;
+    while ((mask | seen) != HYQ_CAN_SENSOR_ALL) {
         uint64_t ts = 0;
-        int r = can_recv(&b->tr, &f, &ts);
+        int r = bus_recv(b, &f, &ts);
         if (r < 0) {
             snprintf(h->error, sizeof(h->error), "receive: %s", strerror(-r));
             return r;
@@ -325,18 +468,21 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
                 return w;
             if (w == 0 && (b->vbus || mono_ms() >= end)) {
                 b->timeouts++;
-                snprintf(h->error, sizeof(h->error),
-                         "simulator lost: tick %u, sensor frames 0x%03x of 0x%03x within %d ms [fault %d SIM_LOST]",
-                         b->tick, mask, HYQ_CAN_SENSOR_ALL, b->timeout_ms, HYQ_FAULT_SIM_LOST);
-                fprintf(stderr, "hal %s: %s\n", b->iface, h->error);
-                return -ETIMEDOUT;
+                break; /* the deadline: go on with what arrived */
             }
             continue;
         }
-        const int idx = hyq_can_accept(&b->ep, &f);
-        if (idx < 0)
+        any = 1;
+        if (r == 2) {
+            seen |= sensor_slot(&f);
             continue;
-        const uint32_t bit = hyq_can_read_sensor(idx, &f, out);
+        }
+        const int idx = hyq_can_accept(&b->ep, &f);
+        if (idx < 0) {
+            seen |= sensor_slot(&f);
+            continue;
+        }
+        const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
         if (bit) {
             mask |= bit;
             last_ts = ts;
@@ -344,13 +490,31 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             on_heartbeat(b, idx, &f);
         }
     }
-    if (!b->vbus && last_ts >= t_sync) {
+    if (b->ep.stats.counter_errors > 0)
+        bus_fault(b, HYQ_FAULT_FRAME_ERRORS); /* a message's wrong-counter bucket overflowed */
+    if (!any) {
+        b->ticks_silent++;
+        if (++b->silent_ticks >= BUS_LOST_TICKS) {
+            bus_fault(b, HYQ_FAULT_SIM_LOST);
+            snprintf(h->error, sizeof(h->error),
+                     "simulator lost: tick %u, no frame for %u ticks (the last within %d ms) [fault %d SIM_LOST]",
+                     b->tick, b->silent_ticks, wait_ms, HYQ_FAULT_SIM_LOST);
+            fprintf(stderr, "hal %s: %s\n", b->iface, h->error);
+            return -ETIMEDOUT;
+        }
+    } else {
+        b->silent_ticks = 0;
+    }
+    if (mask != HYQ_CAN_SENSOR_ALL)
+        b->ticks_degraded++;
+    if (!b->vbus && mask == HYQ_CAN_SENSOR_ALL && last_ts >= t_sync) {
         const uint64_t rtt = last_ts - t_sync;
         b->rtt_n++;
         b->rtt_sum_us += rtt;
         if (rtt > b->rtt_max_us)
             b->rtt_max_us = rtt;
     }
+    *out = b->last;
     out->fresh = hyq_can_sensor_fresh(mask);
     *now_us = b->tick * b->tick_us;
     return 0;
@@ -379,19 +543,25 @@ static void write_stats(const hal_bus_t *b)
     unsigned nodes_rej = 0; /* the nodes' own count, from their last heartbeats */
     for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
         nodes_rej = b->node_rejected[n] > nodes_rej ? b->node_rejected[n] : nodes_rej;
-    char line[1024];
+    char line[1600];
     snprintf(line, sizeof(line),
              "{\"iface\": \"%s\", \"ticks\": %u, \"tx_frames\": %llu, \"rx_frames\": %llu, \"tx_full\": %llu, "
              "\"rx_overflow\": %llu, \"error_frames\": %llu, \"bus_state\": \"%s\", \"accepted\": %u, "
              "\"rejected\": %u, \"unknown_id\": %u, \"bad_length\": %u, \"bad_crc\": %u, \"repeated\": %u, "
-             "\"wrong_sequence\": %u, \"lost\": %u, \"timeouts\": %llu, \"nodes_rejected_max\": %u, "
-             "\"heartbeats\": %u, \"rtt_mean_us\": %.1f, \"rtt_max_us\": %llu}",
+             "\"wrong_sequence\": %u, \"counter_errors\": %u, \"lost\": %u, \"timeouts\": %llu, "
+             "\"ticks_degraded\": %llu, \"ticks_silent\": %llu, \"bus_off_count\": %llu, \"nodes_rejected_max\": %u, "
+             "\"heartbeats\": %u, \"rtt_mean_us\": %.1f, \"rtt_max_us\": %llu, \"injected\": {\"corrupted\": %llu, "
+             "\"dropped\": %llu, \"duplicated\": %llu, \"busoff_ticks\": %llu, \"busoff_frames\": %llu}}",
              b->iface, b->tick, (unsigned long long)hl->tx_frames, (unsigned long long)hl->rx_frames,
              (unsigned long long)hl->tx_full, (unsigned long long)hl->rx_overflow,
              (unsigned long long)hl->rx_error_frames, can_bus_state_name(hl->state), s->accepted,
-             hyq_can_rejected(s), s->unknown_id, s->bad_length, s->bad_crc, s->repeated, s->wrong_sequence, s->lost,
-             (unsigned long long)b->timeouts, nodes_rej, b->heartbeats,
-             b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0, (unsigned long long)b->rtt_max_us);
+             hyq_can_rejected(s), s->unknown_id, s->bad_length, s->bad_crc, s->repeated, s->wrong_sequence,
+             s->counter_errors, s->lost, (unsigned long long)b->timeouts, (unsigned long long)b->ticks_degraded,
+             (unsigned long long)b->ticks_silent, (unsigned long long)hl->bus_off_count, nodes_rej, b->heartbeats,
+             b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0, (unsigned long long)b->rtt_max_us,
+             (unsigned long long)b->ff.counts.corrupted, (unsigned long long)b->ff.counts.dropped,
+             (unsigned long long)b->ff.counts.duplicated, (unsigned long long)b->ff.counts.busoff_ticks,
+             (unsigned long long)b->ff.counts.busoff_frames);
     if (b->stats_path[0]) {
         FILE *fp = fopen(b->stats_path, "w");
         if (fp) {
@@ -410,6 +580,8 @@ static void bus_close(hal_t *h)
     hal_bus_t *b = h->priv;
     if (!b)
         return;
+    b->faults_on = 0; /* SHUTDOWN must get through */
+    b->have_dup_rx = 0;
     if (b->tr.ops) {
         hyq_can_frame_t f;
         hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, &f); /* the nodes stop; ./hyq_sim exits */
@@ -430,6 +602,46 @@ static void bus_close(hal_t *h)
     h->priv = NULL;
 }
 
+static int bus_inject(hal_t *h, const hal_fault_spec_t *f)
+{
+    hal_bus_t *b = h->priv;
+    if (f->kind == HAL_FAULT_KILL_SIM && !b->vbus) {
+        snprintf(h->error, sizeof(h->error),
+                 "over can:IFACE the simulator is another process: give it to ./hyq_sim (--fault=kill-sim:AT)");
+        return -ENOTSUP;
+    }
+    return can_ff_add(&b->ff, f, (double)b->tick_us * 1e-6);
+}
+
+static int bus_health(hal_t *h, hal_health_t *out)
+{
+    const hal_bus_t *b = h->priv;
+    *out = b->faults;
+    out->valve_timeouts = -1;
+    uint64_t rejected = hyq_can_rejected(&b->ep.stats), lost = b->ep.stats.lost;
+    if (b->vbus) { /* the nodes are in this process: their own counts */
+        hyq_sim_state_t st;
+        hyq_sim_read(b->nodes.sim, &st);
+        out->valve_timeouts = st.valve_timeouts;
+        rejected += hyq_can_rejected(&b->nodes.ep.stats);
+        lost += b->nodes.ep.stats.lost;
+    } else {
+        unsigned nodes_rej = 0; /* from their heartbeats */
+        for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
+            nodes_rej = b->node_rejected[n] > nodes_rej ? b->node_rejected[n] : nodes_rej;
+        rejected += nodes_rej;
+    }
+    out->frames_rejected = rejected;
+    out->frames_lost = lost;
+    out->ticks_degraded = b->ticks_degraded;
+    out->ticks_silent = b->ticks_silent;
+    out->frames_corrupted = b->ff.counts.corrupted;
+    out->frames_dropped = b->ff.counts.dropped;
+    out->frames_duplicated = b->ff.counts.duplicated;
+    out->busoff_ticks = b->ff.counts.busoff_ticks;
+    return 0;
+}
+
 const hal_ops_t hal_can_ops = {
     .name = "can",
     .help = "IFACE[,timeout=MS,connect=MS,spin=US,stats=PATH]: the robot (or ./hyq_sim) over SocketCAN, lock-step",
@@ -437,7 +649,9 @@ const hal_ops_t hal_can_ops = {
     .read_sensors = bus_read_sensors,
     .write_command = bus_write_command,
     .ground_truth = NULL,
+    .inject = bus_inject,
     .close = bus_close,
+    .health = bus_health,
 };
 
 const hal_ops_t hal_vbus_ops = {
@@ -447,5 +661,7 @@ const hal_ops_t hal_vbus_ops = {
     .read_sensors = bus_read_sensors,
     .write_command = bus_write_command,
     .ground_truth = NULL,
+    .inject = bus_inject,
     .close = bus_close,
+    .health = bus_health,
 };

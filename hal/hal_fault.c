@@ -264,6 +264,12 @@ static int fault_ground_truth(hal_t *h, double pos[3], double rpy[3])
     return s->inner->ops->ground_truth ? s->inner->ops->ground_truth(s->inner, pos, rpy) : -ENOTSUP;
 }
 
+static int fault_health(hal_t *h, hal_health_t *out)
+{
+    fault_state_t *s = h->priv;
+    return s->inner->ops->health ? s->inner->ops->health(s->inner, out) : -ENOTSUP;
+}
+
 static void fault_close(hal_t *h)
 {
     fault_state_t *s = h->priv;
@@ -281,6 +287,7 @@ static const hal_ops_t hal_fault_ops = {
     .write_command = fault_write_command,
     .ground_truth = fault_ground_truth,
     .close = fault_close,
+    .health = fault_health,
 };
 
 int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, int n, uint64_t seed,
@@ -291,17 +298,26 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
         snprintf(outer->error, sizeof(outer->error), "at most %d --fault options", HAL_FAULT_MAX);
         return -EINVAL;
     }
+    int in_backend[HAL_FAULT_MAX] = { 0 };
     for (int i = 0; i < n; i++) {
         const hal_fault_spec_t *f = &faults[i];
         const int bus_only = f->kind == HAL_FAULT_CORRUPT || f->kind == HAL_FAULT_BUSOFF ||
                              f->kind == HAL_FAULT_KILL_SIM;
-        if (bus_only) {
+        /* drop and dup: at the frame level when the backend has frames (the
+         * counter check then sees the duplicates), else here on the structs */
+        const int frame_level = f->kind == HAL_FAULT_DROP || f->kind == HAL_FAULT_DUP;
+        if (bus_only || frame_level) {
+            inner->error[0] = '\0';
             int rc = inner->ops->inject ? inner->ops->inject(inner, f) : -ENOTSUP;
-            if (rc != 0) {
-                snprintf(outer->error, sizeof(outer->error),
-                         "--fault=%s needs a bus backend (--hal=vbus or --hal=can:IFACE), not --hal=%s",
-                         f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim",
-                         inner->ops->name);
+            in_backend[i] = rc == 0;
+            if (rc != 0 && bus_only) {
+                const char *kind = f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim";
+                if (inner->error[0])
+                    snprintf(outer->error, sizeof(outer->error), "--fault=%s: %.200s", kind, inner->error);
+                else
+                    snprintf(outer->error, sizeof(outer->error),
+                             "--fault=%s needs a bus backend (--hal=vbus or --hal=can:IFACE), not --hal=%s", kind,
+                             inner->ops->name);
                 return -ENOTSUP;
             }
         }
@@ -321,9 +337,8 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
     *inner_copy = *inner;
     s->inner = inner_copy;
     s->n = 0;
-    for (int i = 0; i < n; i++) /* the bus-only kinds live in the backend now */
-        if (faults[i].kind != HAL_FAULT_CORRUPT && faults[i].kind != HAL_FAULT_BUSOFF &&
-            faults[i].kind != HAL_FAULT_KILL_SIM)
+    for (int i = 0; i < n; i++) /* what the backend took over lives there now */
+        if (!in_backend[i])
             s->f[s->n++] = faults[i];
     s->tick_s = tick_s;
     s->rng = seed ^ 0x6661756c74ull; /* "fault": a stream apart from the simulator's */

@@ -14,6 +14,10 @@
  *   busoff:AT:FOR             the CAN controller bus-off } (vbus, can:IFACE)
  *   kill-sim:AT               the simulator process dies }
  *
+ * On a backend with frames (vbus, can:IFACE) drop and dup are handed to its
+ * `inject` op too and act per frame (hal/can/can_frame_faults.h): a copy is
+ * then rejected by the counter check, a lost frame leaves its group not fresh.
+ *
  * Random choices come from their own stream seeded by --seed: a trial with
  * faults is as reproducible as one without.
  */

@@ -11,12 +11,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fault_codes.h"
 #include "hyq_sim.h"
 
 typedef struct {
     hyq_sim_t *sim;
     uint64_t tick;
     uint64_t tick_us;
+    int64_t first_trip_tick;      /* the valve watchdog's first trip, -1 = none yet */
 } hal_ode_t;
 
 static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
@@ -52,6 +54,7 @@ static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
         return -EINVAL;
     }
     self->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
+    self->first_trip_tick = -1;
     h->priv = self;
     return 0;
 }
@@ -88,7 +91,28 @@ static int ode_write_command(hal_t *h, const hyq_command_t *cmd)
         hyq_sim_set_torque(self->sim, tau);
     }
     hyq_sim_step_tick(self->sim);
+    if (self->first_trip_tick < 0) {
+        hyq_sim_state_t st;
+        hyq_sim_read(self->sim, &st);
+        if (st.valve_timeouts > 0)
+            self->first_trip_tick = (int64_t)self->tick;
+    }
     self->tick++;
+    return 0;
+}
+
+static int ode_health(hal_t *h, hal_health_t *out)
+{
+    hal_ode_t *self = h->priv;
+    hyq_sim_state_t st;
+    hyq_sim_read(self->sim, &st);
+    memset(out, 0, sizeof(*out));
+    out->valve_timeouts = st.valve_timeouts;
+    if (self->first_trip_tick >= 0) {
+        out->faults[0].code = HYQ_FAULT_CMD_TIMEOUT;
+        out->faults[0].tick = (uint32_t)self->first_trip_tick;
+        out->n_faults = 1;
+    }
     return 0;
 }
 
@@ -128,4 +152,5 @@ const hal_ops_t hal_ode_ops = {
     .ground_truth = ode_ground_truth,
     .push = ode_push,
     .close = ode_close,
+    .health = ode_health,
 };

@@ -3,8 +3,10 @@
 
 Every fault that has a time starts at 165 s, in the test phase, when the network alone
 drives; drop and dup act on the whole trial. Each row is one real trial of ./hyq_ctrl.
+--bus: the bus faults over --hal=vbus instead (frame level: corrupt, drop, dup, busoff,
+kill-sim), with what the world side reported (hal_health: valve watchdog, bus faults).
 
-  tools/fault_table.py --out=DIR [--jobs=N] [--hal=ode] [-- EXTRA-HYQ_CTRL-OPTIONS]
+  tools/fault_table.py --out=DIR [--jobs=N] [--hal=ode | --bus] [-- EXTRA-HYQ_CTRL-OPTIONS]
 """
 import argparse
 import concurrent.futures as cf
@@ -23,6 +25,13 @@ FAULTS = [
     "nan:encoders:165", "nan:loadcells:165", "nan:imu:165",
     "push:165:150:0.2:y", "push:165:300:0.2:y", "push:165:300:0.2:x", "push:165:1000:0.3:y",
 ]
+BUS_FAULTS = [
+    None,
+    "corrupt:0.001", "corrupt:0.01", "corrupt:0.05",
+    "drop:0.001", "drop:0.01", "dup:0.2",
+    "busoff:165:0.012", "busoff:165:0.1", "busoff:165:1",
+    "kill-sim:165",
+]
 
 
 def run(ctrl, out, fault, hal, extra):
@@ -32,7 +41,7 @@ def run(ctrl, out, fault, hal, extra):
     if fault:
         cmd.append("--fault=" + fault)
     p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
+    if p.returncode != 0 and not (d / "summary.json").is_file():
         return fault, None, p.stderr.strip()
     return fault, json.loads((d / "summary.json").read_text()), ""
 
@@ -40,11 +49,25 @@ def run(ctrl, out, fault, hal, extra):
 def outcome(s):
     if s["faults"]:
         f = s["faults"][0]
-        return "safe mode: %s at %.3f s (tick %d)%s" % (
+        text = "safe mode: %s at %.3f s (tick %d)%s" % (
             f["name"], f["t"], f["tick"], ", then fell at %.2f s" % s["fall_time_s"] if s["fell"] else "")
-    if s["fell"]:
-        return "fell at %.2f s" % s["fall_time_s"]
-    return "survived"
+    elif s["fell"]:
+        text = "fell at %.2f s" % s["fall_time_s"]
+    else:
+        text = "survived"
+    return text + ("; trial ended: %s" % s["hal_error"] if s.get("hal_error") else "")
+
+
+def world_side(s):
+    """What the valves and the bus reported (summary.json hal_health)."""
+    h = s.get("hal_health") or {}
+    parts = ["%s at %.3f s" % (f["name"], f["t"]) for f in h.get("faults", [])]
+    if h.get("valve_timeouts"):
+        parts.append("valve watchdog tripped %d x" % h["valve_timeouts"])
+    for key, label in (("frames_rejected", "rejected"), ("frames_lost", "lost"), ("ticks_degraded", "degraded ticks")):
+        if h.get(key):
+            parts.append("%d %s" % (h[key], label))
+    return ", ".join(parts) or "-"
 
 
 def main(argv=None):
@@ -57,6 +80,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--hal", default="ode")
+    ap.add_argument("--bus", action="store_true", help="the bus faults over --hal=vbus")
     ap.add_argument("--ctrl", default=str(REPO / "hyq_ctrl"))
     a = ap.parse_args(argv)
     if a.jobs < 1:
@@ -66,17 +90,22 @@ def main(argv=None):
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     with cf.ThreadPoolExecutor(a.jobs) as ex:
-        results = list(ex.map(lambda f: run(a.ctrl, out, f, a.hal, extra), FAULTS))
-    lines = ["| fault | outcome | NRMSE test | test freq [Hz] |", "| --- | --- | --- | --- |"]
+        hal, faults = ("vbus", BUS_FAULTS) if a.bus else (a.hal, FAULTS)
+        results = list(ex.map(lambda f: run(a.ctrl, out, f, hal, extra), faults))
+    if a.bus:
+        lines = ["| fault (`--hal=vbus`) | outcome | valves and bus | NRMSE test | test freq [Hz] |",
+                 "| --- | --- | --- | --- | --- |"]
+    else:
+        lines = ["| fault | outcome | NRMSE test | test freq [Hz] |", "| --- | --- | --- | --- |"]
     for fault, s, err in results:
         if s is None:
             lines.append("| `%s` | did not run: %s | | |" % (fault, err))
             continue
         nr = s["nrmse"]["test"]
         fr = s["gait"]["test_freq_hz"]
-        lines.append("| `%s` | %s | %s | %s |" % (fault or "(none)", outcome(s),
-                                                 "%.4f" % nr if nr is not None else "-",
-                                                 "%.3f" % fr if fr is not None else "-"))
+        cells = [("`%s`" % (fault or "(none)")), outcome(s)] + ([world_side(s)] if a.bus else [])
+        cells += ["%.4f" % nr if nr is not None else "-", "%.3f" % fr if fr is not None else "-"]
+        lines.append("| " + " | ".join(cells) + " |")
     table = "\n".join(lines) + "\n"
     (out / "fault_table.md").write_text(table)
     print(table)

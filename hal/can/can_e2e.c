@@ -37,6 +37,18 @@ void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t coun
     payload[0] = hyq_e2e_crc(payload, len, data_id);
 }
 
+static void bucket_up(hyq_e2e_rx_t *rx)
+{
+    if (rx->wrong_counters < HYQ_E2E_MAX_WRONG_COUNTERS)
+        rx->wrong_counters++;
+}
+
+/* An acceptable frame is still refused while the bucket is full. */
+static hyq_e2e_status_t trusted(const hyq_e2e_rx_t *rx, hyq_e2e_status_t ok)
+{
+    return rx->wrong_counters >= HYQ_E2E_MAX_WRONG_COUNTERS ? HYQ_E2E_COUNTER_ERRORS : ok;
+}
+
 hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t len, uint8_t data_id,
                                uint8_t *lost)
 {
@@ -50,20 +62,31 @@ hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t 
         return HYQ_E2E_OK_INITIAL;
     }
     const uint8_t delta = (uint8_t)((counter - rx->last_counter) & 0x0Fu);
-    if (delta == 0u)
+    if (delta == 0u) {
+        bucket_up(rx);
         return HYQ_E2E_REPEATED;
+    }
     if (delta == 1u) {
         rx->last_counter = counter;
         rx->has_candidate = 0;
-        return HYQ_E2E_OK;
+        if (rx->wrong_counters > 0u)
+            rx->wrong_counters--;
+        return trusted(rx, HYQ_E2E_OK);
     }
-    if (rx->has_candidate && counter == ((rx->candidate + 1u) & 0x0Fu)) {
-        rx->last_counter = counter; /* a new sequence after a real loss */
+    if (delta <= HYQ_E2E_MAX_DELTA_COUNTER) {
+        rx->last_counter = counter; /* frames were lost: the sequence goes on from here */
         rx->has_candidate = 0;
-        return HYQ_E2E_OK;
+        bucket_up(rx);
+        *lost = (uint8_t)(delta - 1u);
+        return trusted(rx, HYQ_E2E_OK_SOME_LOST);
+    }
+    bucket_up(rx); /* out of the window: the reference is kept */
+    if (rx->has_candidate && counter == ((rx->candidate + 1u) & 0x0Fu)) {
+        rx->last_counter = counter; /* a new sequence after a long loss */
+        rx->has_candidate = 0;
+        return trusted(rx, HYQ_E2E_OK_SOME_LOST);
     }
     rx->candidate = counter;
     rx->has_candidate = 1;
-    *lost = (uint8_t)(delta - 1u);
     return HYQ_E2E_WRONG_SEQUENCE;
 }

@@ -32,29 +32,46 @@ uint8_t hyq_e2e_crc(const uint8_t *payload, size_t len, uint8_t data_id);
  * len >= HYQ_E2E_MIN_LEN. */
 void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t counter);
 
+/* Counter rule (tolerant, opendbc's leaky bucket; conventions.md section 6):
+ * every message keeps a bucket of wrong counters, +1 for each unexpected
+ * counter, -1 for each expected one, clamped to [0, MAX_WRONG_COUNTERS].
+ *   last + 1                      accepted (bucket - 1)
+ *   last + 2 .. last + MAX_DELTA  accepted, delta - 1 frames counted lost, the
+ *                                 reference moves (bucket + 1): one lost or
+ *                                 corrupted frame costs that frame only
+ *   last (the same again)         rejected as repeated: a duplicate (bucket + 1)
+ *   anything else                 rejected as a stale replay (bucket + 1), the
+ *                                 reference kept; two such frames in sequence
+ *                                 (a long loss) re-synchronise, the second accepted
+ * A frame that would be accepted while the bucket is full is rejected
+ * (HYQ_E2E_COUNTER_ERRORS): the message is not trusted until in-sequence
+ * frames have drained the bucket below the limit.  A bad CRC leaves the
+ * state alone (the next good frame's jump counts it). */
+#define HYQ_E2E_MAX_DELTA_COUNTER 7u   /* forward jumps up to this are losses, beyond: stale */
+#define HYQ_E2E_MAX_WRONG_COUNTERS 5u  /* opendbc's MAX_WRONG_COUNTERS */
+
 typedef enum {
     HYQ_E2E_OK = 0,           /* counter = last + 1 */
     HYQ_E2E_OK_INITIAL,       /* first frame of this message: counter taken as reference */
+    HYQ_E2E_OK_SOME_LOST,     /* counter jumped forward within MAX_DELTA: accepted, *lost frames missing */
     HYQ_E2E_BAD_CRC,          /* not acted upon; the reference counter is kept */
     HYQ_E2E_REPEATED,         /* counter = last: a stale or duplicated frame */
-    HYQ_E2E_WRONG_SEQUENCE,   /* counter jumped (frames lost, or a stale replay) */
+    HYQ_E2E_WRONG_SEQUENCE,   /* counter out of the forward window (a stale replay) */
+    HYQ_E2E_COUNTER_ERRORS,   /* would be accepted, but the wrong-counter bucket is full */
 } hyq_e2e_status_t;
 
-/* Receiver state of one message (caller-owned).
- * Counter rule: accept last + 1 only.  A jump is rejected and does not move
- * the reference, so one stale or replayed frame cannot make the next genuine
- * frame look wrong; two frames in sequence after a jump (a real loss) move it
- * and the second is accepted. */
+/* Receiver state of one message (caller-owned). */
 typedef struct {
     uint8_t last_counter;
     uint8_t synced;           /* 0 until the first good frame */
-    uint8_t candidate;        /* counter of the last jumped frame */
+    uint8_t candidate;        /* counter of the last out-of-window frame */
     uint8_t has_candidate;
+    uint8_t wrong_counters;   /* the leaky bucket, 0..HYQ_E2E_MAX_WRONG_COUNTERS */
 } hyq_e2e_rx_t;
 
-/* Checks CRC and counter of a received frame.  Only HYQ_E2E_OK and
- * HYQ_E2E_OK_INITIAL may be acted upon.  On WRONG_SEQUENCE *lost is the
- * number of frames missing (else 0). */
+/* Checks CRC and counter of a received frame.  Only HYQ_E2E_OK,
+ * HYQ_E2E_OK_INITIAL and HYQ_E2E_OK_SOME_LOST may be acted upon.  *lost is
+ * the number of frames missing before this one (else 0). */
 hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t len, uint8_t data_id,
                                uint8_t *lost);
 

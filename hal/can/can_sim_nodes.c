@@ -22,8 +22,7 @@ int can_sim_nodes_init(can_sim_nodes_t *n, const hal_world_options_t *w, char *e
         .torque_bandwidth_hz = w->torque_bandwidth_hz,
         .velocity_limits = w->velocity_limits,
         .init_perturb = w->init_perturb,
-        /* the simulator's own valve watchdog never trips here (the nodes set
-         * a torque every tick); the nodes' CAN watchdog below is the one */
+        /* the one valve watchdog: fed below only by ticks with valid commands */
         .valve_watchdog_ticks = w->valve_watchdog_ticks,
         .valve_safe_kd = w->valve_safe_kd,
     };
@@ -73,31 +72,37 @@ static void set_all(can_sim_nodes_t *n, uint8_t state, uint8_t fault)
     }
 }
 
-/* The valves' torque for the coming tick: the last command while armed,
- * zero after the watchdog or when disarmed. */
+/* The valves for the coming tick: the simulator gets a command only when
+ * every leg's frame arrived valid; else it holds the last one and its valve
+ * watchdog counts the tick. */
 static void apply_valves(can_sim_nodes_t *n)
 {
-    double tau[HYQ_NUM_JOINTS];
-    for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
-        const unsigned node = HYQ_CAN_NODE_LEG_LF + (unsigned)leg;
-        if (n->cmd_legs & (1u << leg)) {
-            n->missed[leg] = 0;
-        } else if (n->armed) {
-            n->missed[leg]++;
-            n->missed_commands++;
-            if (n->missed[leg] >= CAN_SIM_CMD_WATCHDOG && n->state[node] == HYQ_NODE_ARMED) {
-                n->state[node] = HYQ_NODE_SAFE; /* latched until the next ARM */
-                n->fault[node] = HYQ_FAULT_CMD_TIMEOUT;
-            }
-        }
-        const int on = n->armed && n->state[node] == HYQ_NODE_ARMED;
-        for (int j = 0; j < HYQ_JOINTS_PER_LEG; j++) {
-            const int k = HYQ_JIDX(leg, j);
-            tau[k] = on ? (double)n->cmd.tau[k] : 0.0;
-        }
+    if (!n->armed) {
+        const double zero[HYQ_NUM_JOINTS] = { 0 };
+        hyq_sim_set_torque(n->sim, zero);
+    } else if (n->cmd_legs == (1u << HYQ_NUM_LEGS) - 1u) {
+        double tau[HYQ_NUM_JOINTS];
+        for (int k = 0; k < HYQ_NUM_JOINTS; k++)
+            tau[k] = (double)n->cmd.tau[k];
+        hyq_sim_set_torque(n->sim, tau);
+    } else {
+        n->missed_commands++;
     }
-    hyq_sim_set_torque(n->sim, tau);
     n->cmd_legs = 0;
+}
+
+/* The leg nodes' state from the simulator's valve watchdog. */
+static void valve_status(can_sim_nodes_t *n)
+{
+    hyq_sim_state_t st;
+    hyq_sim_read(n->sim, &st);
+    for (unsigned node = HYQ_CAN_NODE_LEG_LF; node < HYQ_CAN_NODE_LEG_LF + HYQ_NUM_LEGS; node++) {
+        if (n->state[node] != HYQ_NODE_ARMED && n->state[node] != HYQ_NODE_SAFE)
+            continue;
+        n->state[node] = st.valve_safe ? HYQ_NODE_SAFE : HYQ_NODE_ARMED;
+        if (st.valve_timeouts > n->timeouts_at_arm)
+            n->fault[node] = HYQ_FAULT_CMD_TIMEOUT;
+    }
 }
 
 static int heartbeat(can_sim_nodes_t *n, unsigned node, hyq_can_frame_t *f)
@@ -123,9 +128,11 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
     uint8_t req;
     if (hyq_can_read_arm(idx, in, &req) == 0) {
         if (req == HYQ_ARM_ARM) {
+            hyq_sim_state_t st;
+            hyq_sim_read(n->sim, &st);
             n->armed = 1;
+            n->timeouts_at_arm = st.valve_timeouts;
             set_all(n, HYQ_NODE_ARMED, HYQ_FAULT_NONE);
-            memset(n->missed, 0, sizeof(n->missed));
         } else if (req == HYQ_ARM_SHUTDOWN) {
             n->armed = 0;
             n->shutdown = 1;
@@ -148,14 +155,21 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
         n->synced = 1;
         n->tick = tick;
     } else if (tick != n->tick) {
-        if (tick != ((n->tick + 1u) & 0xFFFFFFu)) {
-            n->tick_jumps++; /* not the next tick: a stale SYNC, not acted upon */
+        const uint32_t gap = (tick - n->tick) & 0xFFFFFFu;
+        if (gap > CAN_SIM_MAX_SYNC_GAP) {
+            n->tick_jumps++; /* behind, or too far ahead: a stale SYNC, not acted upon */
             n->last_was_sync = 0;
             return 0;
         }
         apply_valves(n);
         hyq_sim_step_tick(n->sim);
+        for (uint32_t k = 1; k < gap; k++) { /* the controller was silent: time went on */
+            apply_valves(n);
+            hyq_sim_step_tick(n->sim);
+        }
+        n->ticks_caught_up += gap - 1u;
         n->tick = tick;
+        valve_status(n);
     }
     hyq_sensors_t s;
     can_sim_nodes_sense(n, &s);

@@ -6,11 +6,19 @@
  *
  * Lock-step: SYNC(k) applies the valve commands received since SYNC(k-1),
  * advances the physics one control tick and answers with this tick's sensor
- * frames (SYNC(0): no step; a SYNC whose tick is neither the current nor the
- * next one is counted in tick_jumps and ignored).  Valves apply torque only while armed.  A leg
- * without a valid command holds the last one; after CAN_SIM_CMD_WATCHDOG
- * ticks it goes to zero torque and the node latches CMD_TIMEOUT (SAFE) until
- * the next ARM.
+ * frames (SYNC(0): no step).  A SYNC a few ticks ahead (up to
+ * CAN_SIM_MAX_SYNC_GAP: the controller was bus-off, time went on) advances
+ * the physics that many ticks, the valves on their own; any other SYNC is
+ * stale, counted in tick_jumps and ignored.
+ *
+ * Valves: the torques reach the simulator (hyq_sim_set_torque) only in a
+ * tick in which all four legs' VALVE_CMD frames arrived valid; otherwise the
+ * valves hold the last command and the simulator's valve watchdog -- the one
+ * valve watchdog, the same as in --hal=ode (sim_bridge/hyq_sim.h:
+ * valve_watchdog_ticks, damping) -- counts the tick.  The leg nodes'
+ * heartbeats report it: state SAFE while it holds the valves in damping,
+ * fault CMD_TIMEOUT once it tripped since the last ARM.  Disarmed valves
+ * apply zero torque.
  */
 #ifndef HYQ_CAN_SIM_NODES_H
 #define HYQ_CAN_SIM_NODES_H
@@ -21,7 +29,7 @@
 #include "hal.h"
 #include "hyq_can_map.h"
 
-#define CAN_SIM_CMD_WATCHDOG 5u       /* ticks (20 ms at 250 Hz) */
+#define CAN_SIM_MAX_SYNC_GAP 15000u   /* ticks (60 s): the longest catch-up after a silent controller */
 #define CAN_SIM_MAX_REPLY (HYQ_CAN_SENSOR_FRAMES + HYQ_CAN_NUM_NODES)
 
 typedef struct hyq_sim hyq_sim_t;
@@ -29,13 +37,14 @@ typedef struct hyq_sim hyq_sim_t;
 typedef struct {
     hyq_sim_t *sim;
     hyq_can_endpoint_t ep;
-    hyq_command_t cmd;                /* last valid torques */
-    uint32_t cmd_legs;                /* legs with a command since the last SYNC */
-    uint32_t missed[HYQ_NUM_LEGS];    /* consecutive ticks without one */
+    hyq_command_t cmd;                /* valid torques received since the last SYNC */
+    uint32_t cmd_legs;                /* legs with a valid command since the last SYNC */
     uint32_t tick;                    /* control ticks simulated */
     int synced, armed, shutdown;
     uint8_t state[HYQ_CAN_NUM_NODES], fault[HYQ_CAN_NUM_NODES];
-    uint64_t syncs, tick_jumps, missed_commands;
+    uint32_t timeouts_at_arm;         /* the simulator's valve_timeouts at the last ARM */
+    uint64_t syncs, tick_jumps, ticks_caught_up;
+    uint64_t missed_commands;         /* ticks without all four valid VALVE_CMD frames */
     int last_was_sync;                /* the last frame handled was a SYNC */
 } can_sim_nodes_t;
 

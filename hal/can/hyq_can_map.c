@@ -50,7 +50,7 @@ void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask)
 
 uint32_t hyq_can_rejected(const hyq_can_rx_stats_t *s)
 {
-    return s->unknown_id + s->bad_length + s->bad_crc + s->repeated + s->wrong_sequence;
+    return s->unknown_id + s->bad_length + s->bad_crc + s->repeated + s->wrong_sequence + s->counter_errors;
 }
 
 int hyq_can_msg_index(uint32_t id)
@@ -93,8 +93,14 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
     switch (hyq_e2e_check(&ep->rx[idx], f->data, f->len, m->data_id, &lost)) {
     case HYQ_E2E_OK:
     case HYQ_E2E_OK_INITIAL:
+    case HYQ_E2E_OK_SOME_LOST:
         ep->stats.accepted++;
+        ep->stats.lost += lost;
         return idx;
+    case HYQ_E2E_COUNTER_ERRORS:
+        ep->stats.counter_errors++;
+        ep->stats.lost += lost;
+        return HYQ_CAN_REJ_COUNTER_ERRORS;
     case HYQ_E2E_BAD_CRC:
         ep->stats.bad_crc++;
         return HYQ_CAN_REJ_BAD_CRC;
@@ -104,7 +110,6 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
     case HYQ_E2E_WRONG_SEQUENCE:
     default:
         ep->stats.wrong_sequence++;
-        ep->stats.lost += lost;
         return HYQ_CAN_REJ_SEQUENCE;
     }
 }

@@ -8,8 +8,10 @@
  * Firmware C: fixed memory, float32, caller-owned state.
  *
  * Receive rule: a frame is acted upon only if hyq_can_accept() returns an
- * index >= 0.  Unknown ids, wrong lengths, bad CRCs, repeated or jumping
- * counters are counted in hyq_can_rx_stats_t and dropped.
+ * index >= 0.  Unknown ids, wrong lengths, bad CRCs, repeated or stale
+ * counters, and frames of a message whose wrong-counter bucket is full
+ * (can_e2e.h) are counted in hyq_can_rx_stats_t and dropped; a counter that
+ * jumped forward a little is accepted and the missing frames counted lost.
  */
 #ifndef HYQ_CAN_MAP_H
 #define HYQ_CAN_MAP_H
@@ -52,6 +54,7 @@ typedef enum {
     HYQ_CAN_REJ_REPEATED = -4,     /* stale: the same counter again */
     HYQ_CAN_REJ_SEQUENCE = -5,     /* the counter jumped (frames lost) */
     HYQ_CAN_REJ_NOT_MINE = -6,     /* a valid frame addressed to other nodes: ignored, not an error */
+    HYQ_CAN_REJ_COUNTER_ERRORS = -7, /* the message's wrong-counter bucket is full (FRAME_ERRORS) */
 } hyq_can_reject_t;
 
 typedef struct {
@@ -60,7 +63,8 @@ typedef struct {
     uint32_t bad_length;
     uint32_t bad_crc;
     uint32_t repeated;
-    uint32_t wrong_sequence;
+    uint32_t wrong_sequence;       /* counter out of the forward window: stale */
+    uint32_t counter_errors;       /* refused while the wrong-counter bucket was full */
     uint32_t lost;                 /* frames missing according to the counters */
     uint32_t ignored;              /* HYQ_CAN_REJ_NOT_MINE */
 } hyq_can_rx_stats_t;

@@ -221,7 +221,13 @@ int main(int argc, char **argv)
     hal_t hal;
     rc = hal_open(&hal, o.hal_spec, &world);
     if (rc != 0) {
-        fprintf(stderr, "hyq_ctrl: --hal=%s: %s\n", o.hal_spec, hal.error);
+        char spec[200]; /* bad input is one line, whatever it contained (found by test_faults_bus.py) */
+        snprintf(spec, sizeof(spec), "%s", o.hal_spec);
+        for (char *c = spec; *c; c++)
+            *c = (*c == '\n' || *c == '\r') ? ' ' : *c;
+        for (char *c = hal.error; *c; c++)
+            *c = (*c == '\n' || *c == '\r') ? ' ' : *c;
+        fprintf(stderr, "hyq_ctrl: --hal=%s: %s\n", spec, hal.error);
         return 2;
     }
     if (o.faults.n > 0) {
@@ -282,13 +288,21 @@ int main(int argc, char **argv)
     hyq_tick_t rec;
     uint64_t tick = 0;
     int hal_error = 0;
+    double step_sum_us = 0.0, step_max_us = 0.0;
+    uint64_t overruns = 0;
     for (; tick < total_ticks && !g_stop_signal; tick++) {
         uint64_t now_us = 0;
         if ((rc = hal_read_sensors(&hal, &sensors, &now_us)) != 0) {
             hal_error = rc;
             break;
         }
+        const double step_t0 = wall_seconds();
         hyq_ctrl_step(&ctrl, &sensors, now_us, &cmd);
+        const double step_us = (wall_seconds() - step_t0) * 1e6;
+        step_sum_us += step_us;
+        if (step_us > step_max_us)
+            step_max_us = step_us;
+        overruns += step_us > 1e6 / TICK_HZ; /* the whole 4 ms budget */
         const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&ctrl);
         double pos[3] = { 0, 0, sensors.trunk_z }, rpy[3];
         for (int k = 0; k < 3; k++)
@@ -364,6 +378,10 @@ int main(int argc, char **argv)
     json_int(&j, "ticks", (long long)tick);
     json_number(&j, "wall_s", wall);
     json_number(&j, "realtime_factor", wall > 0 ? sim_s / wall : NAN);
+    /* Controller compute per tick (wall clock, hyq_ctrl_step alone). */
+    json_number(&j, "tick_time_mean_us", tick ? step_sum_us / (double)tick : NAN);
+    json_number(&j, "tick_time_max_us", step_max_us);
+    json_int(&j, "deadline_overruns", (long long)overruns);
     json_bool(&j, "fell", m.fell);
     json_number(&j, "fall_time_s", m.fall_time_s);
     json_bool(&j, "interrupted", g_stop_signal != 0);
@@ -389,6 +407,40 @@ int main(int argc, char **argv)
     }
     json_end_array(&j);
     json_bool(&j, "safe_mode", ctrl.safety.latched);
+    /* The world side's own faults: the valve watchdog (CMD_TIMEOUT) and, over
+     * the bus, BUS_OFF / FRAME_ERRORS / SIM_LOST, each with its first tick. */
+    hal_health_t hh;
+    if (hal.ops->health && hal.ops->health(&hal, &hh) == 0) {
+        static const char *const HAL_FAULT_NAMES[] = {
+#define HYQ_FAULT_NAME(name, num, text) [num] = #name,
+            HYQ_FAULT_LIST(HYQ_FAULT_NAME)
+#undef HYQ_FAULT_NAME
+        };
+        json_begin_object(&j, "hal_health");
+        json_begin_array(&j, "faults");
+        for (int i = 0; i < hh.n_faults; i++) {
+            const unsigned code = hh.faults[i].code;
+            json_begin_object(&j, NULL);
+            json_int(&j, "code", (long long)code);
+            json_string(&j, "name", code < sizeof(HAL_FAULT_NAMES) / sizeof(HAL_FAULT_NAMES[0]) && HAL_FAULT_NAMES[code]
+                                        ? HAL_FAULT_NAMES[code] : "UNKNOWN");
+            json_int(&j, "tick", (long long)hh.faults[i].tick);
+            json_number(&j, "t", hh.faults[i].tick * dt);
+            json_end_object(&j);
+        }
+        json_end_array(&j);
+        if (hh.valve_timeouts >= 0)
+            json_int(&j, "valve_timeouts", (long long)hh.valve_timeouts);
+        json_int(&j, "frames_rejected", (long long)hh.frames_rejected);
+        json_int(&j, "frames_lost", (long long)hh.frames_lost);
+        json_int(&j, "ticks_degraded", (long long)hh.ticks_degraded);
+        json_int(&j, "ticks_silent", (long long)hh.ticks_silent);
+        json_int(&j, "frames_corrupted", (long long)hh.frames_corrupted);
+        json_int(&j, "frames_dropped", (long long)hh.frames_dropped);
+        json_int(&j, "frames_duplicated", (long long)hh.frames_duplicated);
+        json_int(&j, "busoff_ticks", (long long)hh.busoff_ticks);
+        json_end_object(&j);
+    }
     if (o.faults.n > 0) {
         hal_fault_counts_t fc;
         hal_fault_counts(&hal, &fc);

@@ -9,8 +9,13 @@
  * Lock-step by default: physics advances one control tick per SYNC, as fast
  * as the controller runs.  --realtime answers SYNC(k) no earlier than
  * t0 + k * 4 ms of the wall clock and reports the achieved rate and jitter.
+ * --fault=KIND:ARGS (repeatable): faults on the simulator's side of the bus,
+ * on its outgoing frames (sensors, heartbeats; hal/can/can_frame_faults.h):
+ * corrupt:PROB, drop:PROB, dup:PROB, and kill-sim:AT (the process stops
+ * answering at simulated time AT and exits 4, as if it had died).
  * Exits 0 after the controller's SHUTDOWN, 3 when the controller goes silent
- * (--idle-timeout), 2 on bad input or a missing interface.
+ * (--idle-timeout), 4 after kill-sim, 2 on bad input (one line) or a missing
+ * interface.
  */
 #include <errno.h>
 #include <math.h>
@@ -21,10 +26,13 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "can/can_frame_faults.h"
 #include "can/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "cli.h"
 #include "hal.h"
+#include "hal_fault.h"
+#include "hyq_sim.h"
 
 static volatile sig_atomic_t g_stop; /* set by the signal handler only */
 static void on_signal(int sig) { g_stop = sig; }
@@ -65,8 +73,18 @@ static void rate_add(rate_stats_t *r, double t, double period)
     r->last = t;
 }
 
-static int send_all(can_transport_t *t, const hyq_can_frame_t *f, int n, double timeout_s)
+/* Sends n frames, each through the fault injector (ff NULL: none). */
+static int send_all(can_transport_t *t, const hyq_can_frame_t *fr, int n, double timeout_s, can_ff_t *ff)
 {
+    hyq_can_frame_t f[2 * CAN_SIM_MAX_REPLY];
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        hyq_can_frame_t g = fr[i];
+        const int copies = ff ? can_ff_filter(ff, &g) : 1;
+        for (int c = 0; c < copies; c++)
+            f[m++] = g;
+    }
+    n = m;
     for (int i = 0; i < n; i++) {
         const double end = mono_s() + timeout_s;
         int rc;
@@ -110,6 +128,7 @@ int main(int argc, char **argv)
     double idle_timeout = 5.0, start_timeout = 60.0;
     int realtime = 0, quiet = 0;
     uint64_t spin_us = 0;
+    cli_list_t fault_args = { { 0 }, 0 };
     const cli_option_t opts[] = {
         { "bus", CLI_STRING, &bus, 0, 0, NULL, "can:IFACE, e.g. can:vcan0 (required)", NULL },
         { "realtime", CLI_FLAG, &realtime, 0, 0, NULL, "pace the answers at 250 Hz of the wall clock; report rate and jitter", NULL },
@@ -123,6 +142,7 @@ int main(int argc, char **argv)
         { "spin", CLI_UINT, &spin_us, 0, 1e6, NULL, "busy-poll this long [us] before sleeping on the socket (default 0)", NULL },
         { "stats", CLI_STRING, &stats_path, 0, 0, NULL, "write the bus and timing statistics as JSON here", NULL },
         { "quiet", CLI_FLAG, &quiet, 0, 0, NULL, "no report on stderr", NULL },
+        { "fault", CLI_LIST, &fault_args, 0, 0, NULL, "corrupt:PROB, drop:PROB, dup:PROB (outgoing frames) or kill-sim:AT, repeatable", NULL },
     };
     const size_t nopts = sizeof(opts) / sizeof(opts[0]);
     char err[512];
@@ -144,6 +164,21 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_sim: --physics-dt: %g does not divide the 4 ms control tick\n", physics_dt);
         return 2;
     }
+    /* the same injector as the controller's bus backends, on this side's frames */
+    can_ff_t ff;
+    can_ff_init(&ff, seed ^ 0x73696dull); /* "sim": a stream apart from the controller's */
+    for (int i = 0; i < fault_args.n; i++) {
+        hal_fault_spec_t fs;
+        if (hal_fault_parse(fault_args.items[i], &fs, err, sizeof(err)) != 0) {
+            fprintf(stderr, "hyq_sim: %s\n", err);
+            return 2;
+        }
+        if (fs.kind == HAL_FAULT_BUSOFF || can_ff_add(&ff, &fs, 0.004) != 0) {
+            fprintf(stderr, "hyq_sim: --fault=%.60s: not a simulator-side fault (corrupt, drop, dup, kill-sim; "
+                            "the others go to hyq_ctrl)\n", fault_args.items[i]);
+            return 2;
+        }
+    }
     world.urdf_path = urdf;
     world.seed = seed;
     world.treadmill_speed = speed;
@@ -151,19 +186,23 @@ int main(int argc, char **argv)
     world.physics_dt = physics_dt;
     world.substeps = (int)lround(substeps_f);
 
+    /* the world first: a bad --urdf is bad input, whatever the bus */
+    static can_sim_nodes_t nodes; /* the simulator handle and the E2E state */
+    if (can_sim_nodes_init(&nodes, &world, err, sizeof(err)) != 0) {
+        for (char *c = err; *c; c++) /* one line, whatever the model loader said */
+            if (*c == '\n' || *c == '\r')
+                *c = ' ';
+        fprintf(stderr, "hyq_sim: --urdf=%s: %s\n", urdf, err);
+        return 2;
+    }
     can_transport_t tr;
     rc = can_socketcan_open(&tr, bus + 4, err, sizeof(err));
     if (rc != 0) {
         fprintf(stderr, "hyq_sim: --bus=%s: %s\n", bus, err);
+        can_sim_nodes_free(&nodes);
         return 2;
     }
     tr.spin_us = (int)spin_us;
-    static can_sim_nodes_t nodes; /* the simulator handle and the E2E state */
-    if (can_sim_nodes_init(&nodes, &world, err, sizeof(err)) != 0) {
-        fprintf(stderr, "hyq_sim: %s\n", err);
-        can_close(&tr);
-        return 2;
-    }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     if (!quiet)
@@ -197,6 +236,11 @@ int main(int argc, char **argv)
         last_rx = mono_s();
         seen_any = 1;
         const int n = can_sim_nodes_on_frame(&nodes, &f, out);
+        if (nodes.last_was_sync && nodes.tick > 0 && can_ff_sim_dead(&ff, nodes.tick)) {
+            fprintf(stderr, "hyq_sim: --fault=kill-sim: dead at tick %u, answering nothing more\n", nodes.tick);
+            exit_code = 4;
+            break;
+        }
         if (realtime && nodes.last_was_sync) {
             if (t0 < 0.0) {
                 t0 = mono_s();
@@ -210,22 +254,26 @@ int main(int argc, char **argv)
                 rs.overruns++;
             rate_add(&rs, mono_s(), period);
         }
-        if (n > 0 && (rc = send_all(&tr, out, n, 1.0)) != 0) {
+        if (n > 0 && (rc = send_all(&tr, out, n, 1.0, nodes.tick > 0 ? &ff : NULL)) != 0) {
             fprintf(stderr, "hyq_sim: send: %s\n", strerror(-rc));
             exit_code = 1;
             break;
         }
     }
     const hyq_can_rx_stats_t *s = &nodes.ep.stats;
+    hyq_sim_state_t sim_state;
+    hyq_sim_read(nodes.sim, &sim_state);
     const double wall = mono_s() - t_start;
     const double rate = rs.n > 0 ? 1.0 / rs.mean : 0.0;
     const double jitter = rs.n > 1 ? sqrt(rs.m2 / (rs.n - 1.0)) : 0.0;
-    char line[1024];
+    char line[1600];
     snprintf(line, sizeof(line),
              "{\"bus\": \"%s\", \"ticks\": %u, \"syncs\": %llu, \"tick_jumps\": %llu, \"missed_commands\": %llu, "
              "\"accepted\": %u, \"rejected\": %u, \"unknown_id\": %u, \"bad_length\": %u, \"bad_crc\": %u, "
              "\"repeated\": %u, \"wrong_sequence\": %u, \"lost\": %u, \"tx_frames\": %llu, \"rx_frames\": %llu, "
              "\"rx_overflow\": %llu, \"bus_state\": \"%s\", \"wall_s\": %.3f, \"realtime\": %s, "
+             "\"valve_timeouts\": %u, \"ticks_caught_up\": %llu, \"counter_errors\": %u, "
+             "\"injected\": {\"corrupted\": %llu, \"dropped\": %llu, \"duplicated\": %llu}, "
              "\"rate_hz\": %.3f, \"period_jitter_ms\": %.4f, \"period_max_dev_ms\": %.4f, \"overruns\": %ld, "
              "\"exit\": %d}",
              bus, nodes.tick, (unsigned long long)nodes.syncs, (unsigned long long)nodes.tick_jumps,
@@ -233,7 +281,9 @@ int main(int argc, char **argv)
              s->bad_length, s->bad_crc, s->repeated, s->wrong_sequence, s->lost,
              (unsigned long long)tr.health.tx_frames, (unsigned long long)tr.health.rx_frames,
              (unsigned long long)tr.health.rx_overflow, can_bus_state_name(tr.health.state), wall,
-             realtime ? "true" : "false", rate, jitter * 1e3, rs.max_dev * 1e3, rs.overruns, exit_code);
+             realtime ? "true" : "false", sim_state.valve_timeouts, (unsigned long long)nodes.ticks_caught_up,
+             s->counter_errors, (unsigned long long)ff.counts.corrupted, (unsigned long long)ff.counts.dropped,
+             (unsigned long long)ff.counts.duplicated, rate, jitter * 1e3, rs.max_dev * 1e3, rs.overruns, exit_code);
     if (!quiet) {
         fprintf(stderr, "hyq_sim: %u ticks, %u frames rejected, %.1f s wall", nodes.tick, hyq_can_rejected(s), wall);
         if (realtime)

@@ -97,7 +97,8 @@ static void test_stale_counter_rejected(void **state)
     assert_int_equal(hyq_can_accept(&p.nodes, &next), HYQ_CAN_IDX_SYNC);
 }
 
-static void test_jumping_counter_rejected_then_resynchronised(void **state)
+/* A small forward jump is a loss, not an error: accepted at once, the gap counted. */
+static void test_jumping_counter_accepted_and_loss_counted(void **state)
 {
     (void)state;
     pair_t p;
@@ -108,11 +109,12 @@ static void test_jumping_counter_rejected_then_resynchronised(void **state)
     hyq_can_make_sync(&p.ctrl, 1, &f); /* lost on the way */
     hyq_can_make_sync(&p.ctrl, 2, &f); /* lost */
     hyq_can_make_sync(&p.ctrl, 3, &f);
-    assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_REJ_SEQUENCE);
-    assert_int_equal(p.nodes.stats.wrong_sequence, 1);
+    assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_IDX_SYNC);
+    assert_int_equal(p.nodes.stats.wrong_sequence, 0);
     assert_int_equal(p.nodes.stats.lost, 2);
     hyq_can_make_sync(&p.ctrl, 4, &f);
     assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_IDX_SYNC);
+    assert_int_equal(hyq_can_rejected(&p.nodes.stats), 0);
 }
 
 static void test_replayed_old_frame_does_not_poison_the_sequence(void **state)
@@ -316,7 +318,7 @@ int main(void)
         cmocka_unit_test(test_good_frames_accepted_in_sequence),
         cmocka_unit_test(test_bad_crc_rejected),
         cmocka_unit_test(test_stale_counter_rejected),
-        cmocka_unit_test(test_jumping_counter_rejected_then_resynchronised),
+        cmocka_unit_test(test_jumping_counter_accepted_and_loss_counted),
         cmocka_unit_test(test_replayed_old_frame_does_not_poison_the_sequence),
         cmocka_unit_test(test_wrong_length_rejected),
         cmocka_unit_test(test_unknown_id_rejected),

@@ -78,7 +78,25 @@ def test_simulator_killed_mid_trial_is_reported(tmp_path):
     p = box["p"]
     assert p.returncode == 1 and "simulator lost" in p.stderr and "SIM_LOST" in p.stderr
     s = json.loads((tmp_path / "c.json").read_text())
-    assert s["timeouts"] == 1 and 0 < s["ticks"] < 120 * 250
+    # SIM_LOST after 25 silent ticks (hal/hal_can.c BUS_LOST_TICKS), each counted as a time-out
+    assert s["ticks_silent"] == 25 and s["timeouts"] >= 25 and 0 < s["ticks"] < 120 * 250
+
+
+def test_simulator_side_faults_corrupt_and_kill_sim(tmp_path):
+    """./hyq_sim --fault=corrupt:0.01 --fault=kill-sim:2: the controller rejects
+    the corrupted frames and goes on without them; when the simulator dies at
+    2 s the controller's watchdog says SENSOR_STALE on the 6th silent tick and
+    the HAL SIM_LOST on the 25th; the trial's data are kept."""
+    sim = start_sim(tmp_path, "--fault=corrupt:0.01", "--fault=kill-sim:2")
+    p = ctrl(tmp_path, "c", ",timeout=500", "--duration=4")
+    assert sim.wait(timeout=60) == 4 and "kill-sim" in sim.stderr.read()
+    assert p.returncode == 1 and "SIM_LOST" in p.stderr, p.stderr
+    c = json.loads((tmp_path / "c.json").read_text())
+    s = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert c["bad_crc"] >= 1 and c["ticks_degraded"] >= 1
+    assert s["faults"][0]["name"] == "SENSOR_STALE" and s["faults"][0]["tick"] <= 500 + 5
+    assert [f["name"] for f in s["hal_health"]["faults"]] == ["SIM_LOST"]
+    assert s["hal_health"]["faults"][0]["tick"] == 500 + 24
 
 
 def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):

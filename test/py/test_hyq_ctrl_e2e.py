@@ -79,11 +79,13 @@ def test_same_seed_same_trial_bit_for_bit(tmp_path):
 def test_summary_has_the_documented_keys(tmp_path):
     _, s = trial(tmp_path, "k", "--train=2", "--closing=1", "--test=1")
     for key in ("hal", "mode", "stance", "seed", "duration_s", "fell", "fall_time_s", "wall_s",
-                "realtime_factor", "ticks", "phases", "nrmse", "disturbance", "gait", "interrupted"):
+                "realtime_factor", "ticks", "phases", "nrmse", "disturbance", "gait", "interrupted",
+                "faults", "safe_mode", "tick_time_mean_us", "tick_time_max_us", "deadline_overruns"):
         assert key in s
     assert s["hal"] == "ode" and s["mode"] == "trial" and s["stance"] == "pse"
     assert s["ticks"] == 4 * 250 and s["phases"]["closing"] == [2, 3]
     assert s["realtime_factor"] > 1
+    assert 0 < s["tick_time_mean_us"] <= s["tick_time_max_us"] and s["deadline_overruns"] >= 0
 
 
 @pytest.mark.parametrize("speed", ["0", "0.25"])

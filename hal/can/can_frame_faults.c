@@ -1,0 +1,81 @@
+/* can_frame_faults.c - frame-level fault injection (see can_frame_faults.h). */
+#include "can_frame_faults.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#include "can/hyq_can.h"
+
+void can_ff_init(can_ff_t *ff, uint64_t seed)
+{
+    memset(ff, 0, sizeof(*ff));
+    ff->rng = seed ^ 0x6672616d65ull; /* "frame": apart from the simulator's and hal_fault's streams */
+    ff->kill_at = UINT32_MAX;
+}
+
+/* splitmix64 */
+static double uniform(can_ff_t *ff)
+{
+    uint64_t z = (ff->rng += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static uint32_t to_tick(double s, double tick_s)
+{
+    const double t = floor(s / tick_s + 0.5);
+    return t >= 4294967295.0 ? UINT32_MAX - 1u : (uint32_t)t;
+}
+
+int can_ff_add(can_ff_t *ff, const hal_fault_spec_t *f, double tick_s)
+{
+    switch (f->kind) {
+    case HAL_FAULT_CORRUPT: ff->corrupt = f->prob; break;
+    case HAL_FAULT_DROP: ff->drop = f->prob; break;
+    case HAL_FAULT_DUP: ff->dup = f->prob; break;
+    case HAL_FAULT_BUSOFF:
+        ff->busoff_from = to_tick(f->at_s, tick_s);
+        ff->busoff_to = to_tick(f->at_s + f->for_s, tick_s);
+        break;
+    case HAL_FAULT_KILL_SIM: ff->kill_at = to_tick(f->at_s, tick_s); break;
+    default: return -ENOTSUP;
+    }
+    ff->any = 1;
+    return 0;
+}
+
+int can_ff_filter(can_ff_t *ff, hyq_can_frame_t *f)
+{
+    if (!ff->any || f->id == HYQ_CAN_SYNC_FRAME_ID || f->id == HYQ_CAN_ARM_FRAME_ID)
+        return 1;
+    /* one draw per kind and frame, whatever the outcome: the stream does not
+     * depend on which faults fired before */
+    const double u_drop = uniform(ff), u_dup = uniform(ff), u_corrupt = uniform(ff), u_bit = uniform(ff);
+    if (u_drop < ff->drop) {
+        ff->counts.dropped++;
+        return 0;
+    }
+    if (u_corrupt < ff->corrupt && f->len > 0) {
+        const unsigned bit = (unsigned)(u_bit * 8.0 * f->len);
+        f->data[bit / 8u] ^= (uint8_t)(1u << (bit % 8u));
+        ff->counts.corrupted++;
+    }
+    if (u_dup < ff->dup) {
+        ff->counts.duplicated++;
+        return 2;
+    }
+    return 1;
+}
+
+int can_ff_bus_off(const can_ff_t *ff, uint32_t tick)
+{
+    return tick >= ff->busoff_from && tick < ff->busoff_to;
+}
+
+int can_ff_sim_dead(const can_ff_t *ff, uint32_t tick)
+{
+    return tick >= ff->kill_at;
+}
