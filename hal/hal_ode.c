@@ -32,24 +32,8 @@ static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
         snprintf(h->error, sizeof(h->error), "out of memory");
         return -ENOMEM;
     }
-    hyq_sim_config_t cfg = {
-        .urdf_path = w->urdf_path,
-        .seed = w->seed,
-        .physics_dt = w->physics_dt,
-        .substeps = w->substeps,
-        .treadmill_speed = w->treadmill_speed,
-        .grf_noise_std = w->grf_noise_std,
-        .encoder_noise_std = w->encoder_noise_std,
-        .torque_bandwidth_hz = w->torque_bandwidth_hz,
-        .velocity_limits = w->velocity_limits,
-        .init_perturb = w->init_perturb,
-        .valve_watchdog_ticks = w->valve_watchdog_ticks,
-        .valve_safe_kd = w->valve_safe_kd,
-    };
-    char err[256] = "";
-    self->sim = hyq_sim_create(&cfg, err, sizeof(err));
+    self->sim = hal_world_create_sim(w, h->error, sizeof(h->error));
     if (!self->sim) {
-        snprintf(h->error, sizeof(h->error), "simulator: %s", err);
         free(self);
         return -EINVAL;
     }

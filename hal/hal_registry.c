@@ -19,23 +19,6 @@ static const hal_ops_t *const BACKENDS[] = {
 };
 #define NUM_BACKENDS (sizeof(BACKENDS) / sizeof(BACKENDS[0]))
 
-void hal_world_options_default(hal_world_options_t *o)
-{
-    memset(o, 0, sizeof(*o));
-    o->urdf_path = "sim_bridge/model/hyq.urdf";
-    o->seed = 1;
-    o->physics_dt = 0.001;
-    o->substeps = 4;
-    o->treadmill_speed = 0.0;
-    o->grf_noise_std = 5.0;      /* N: load-cell noise, a few % of a stance force */
-    o->encoder_noise_std = 0.0;  /* 80 000 cpr encoders: negligible */
-    o->torque_bandwidth_hz = 40.0;
-    o->velocity_limits = 1;
-    o->init_perturb = 0.01;      /* rad */
-    o->valve_watchdog_ticks = 5; /* 20 ms, as the controller's own sensor watchdog */
-    o->valve_safe_kd = 5.0;
-}
-
 int hal_open(hal_t *h, const char *spec, const hal_world_options_t *world)
 {
     memset(h, 0, sizeof(*h));

@@ -11,27 +11,10 @@
 int can_sim_nodes_init(can_sim_nodes_t *n, const hal_world_options_t *w, char *err, size_t errlen)
 {
     memset(n, 0, sizeof(*n));
-    hyq_sim_config_t cfg = {
-        .urdf_path = w->urdf_path,
-        .seed = w->seed,
-        .physics_dt = w->physics_dt,
-        .substeps = w->substeps,
-        .treadmill_speed = w->treadmill_speed,
-        .grf_noise_std = w->grf_noise_std,
-        .encoder_noise_std = w->encoder_noise_std,
-        .torque_bandwidth_hz = w->torque_bandwidth_hz,
-        .velocity_limits = w->velocity_limits,
-        .init_perturb = w->init_perturb,
-        /* the one valve watchdog: fed below only by ticks with valid commands */
-        .valve_watchdog_ticks = w->valve_watchdog_ticks,
-        .valve_safe_kd = w->valve_safe_kd,
-    };
-    char e[256] = "";
-    n->sim = hyq_sim_create(&cfg, e, sizeof(e));
-    if (!n->sim) {
-        snprintf(err, errlen, "simulator: %s", e);
+    /* the one valve watchdog (the simulator's): fed below only by ticks with valid commands */
+    n->sim = hal_world_create_sim(w, err, errlen);
+    if (!n->sim)
         return -EINVAL;
-    }
     hyq_can_endpoint_init(&n->ep, HYQ_CAN_MASK_NODES);
     for (unsigned i = 0; i < HYQ_CAN_NUM_NODES; i++)
         n->state[i] = HYQ_NODE_DISARMED;
