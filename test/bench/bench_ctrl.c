@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "controller.h"
+#include "standing_pose.h"
 
 #define TICKS 20000
 
@@ -43,7 +44,9 @@ static double median_tick_ns(ctrl_mode_t mode, uint32_t train_ticks)
     if (hyq_ctrl_init(&g_ctrl, &cfg) != 0)
         exit(1);
     hyq_sensors_t s;
+    static const float stand[HYQ_NUM_JOINTS] = HYQ_STANDING_POSE_INIT;
     memset(&s, 0, sizeof(s));
+    memcpy(s.q, stand, sizeof(s.q));
     s.trunk_z = cfg.trunk.z_des;
     s.fresh = HYQ_FRESH_ALL;
     hyq_command_t cmd;
@@ -57,6 +60,11 @@ static double median_tick_ns(ctrl_mode_t mode, uint32_t train_ticks)
         const double t0 = now_ns();
         hyq_ctrl_step(&g_ctrl, &s, (uint64_t)k * 4000u, &cmd);
         g_samples[k] = now_ns() - t0;
+        if (hyq_ctrl_telemetry(&g_ctrl)->safe_mode) {
+            fprintf(stderr, "bench_ctrl: the controller went to its safe mode (fault %d): not a real tick\n",
+                    hyq_ctrl_telemetry(&g_ctrl)->fault);
+            exit(1);
+        }
     }
     qsort(g_samples, TICKS, sizeof(g_samples[0]), cmp);
     return g_samples[TICKS / 2];
