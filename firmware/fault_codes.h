@@ -28,4 +28,7 @@ typedef enum {
 #undef HYQ_FAULT_ENUM
 } hyq_fault_t;
 
+/* "SENSOR_STALE" for 1, ...; "UNKNOWN" for a number not in the registry. */
+const char *hyq_fault_name(unsigned code);
+
 #endif

@@ -26,6 +26,7 @@
 #include "progress.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
+#include "trial_summary.h"
 
 #define TICK_HZ 250.0
 
@@ -72,7 +73,6 @@ static void exe_dir(char *buf, size_t len)
         *slash = '\0';
 }
 
-static const char *PHASE_NAMES[] = { "train", "closing", "test" };
 
 static void write_options_json(json_out_t *j, const options_t *o)
 {
@@ -357,7 +357,7 @@ int main(int argc, char **argv)
         }
         if (tick % 250 == 0) {
             char label[96];
-            const char *ph = o.mode == CTRL_MODE_TRIAL && tel->phase < 3 ? PHASE_NAMES[tel->phase] : "target";
+            const char *ph = o.mode == CTRL_MODE_TRIAL && tel->phase < 3 ? TRIAL_PHASE_NAMES[tel->phase] : "target";
             snprintf(label, sizeof(label), "t=%6.1f s  %-7s", t, ph);
             progress_update(&prog, (double)tick / (double)total_ticks, label);
         }
@@ -387,93 +387,19 @@ int main(int argc, char **argv)
     json_bool(&j, "interrupted", g_stop_signal != 0);
     if (hal_error)
         json_string(&j, "hal_error", strerror(-hal_error));
-    /* The controller's latched fault (codes: firmware/fault_codes.h, docs/faults.md). */
-    json_begin_array(&j, "faults");
-    if (ctrl.safety.trips > 0 || ctrl.safety.latched) {
-        static const char *const FAULT_NAMES[] = {
-#define HYQ_FAULT_NAME(name, num, text) [num] = #name,
-            HYQ_FAULT_LIST(HYQ_FAULT_NAME)
-#undef HYQ_FAULT_NAME
-        };
-        const unsigned code = (unsigned)ctrl.safety.fault;
-        json_begin_object(&j, NULL);
-        json_int(&j, "code", (long long)code);
-        json_string(&j, "name", code < sizeof(FAULT_NAMES) / sizeof(FAULT_NAMES[0]) && FAULT_NAMES[code]
-                                    ? FAULT_NAMES[code] : "UNKNOWN");
-        json_int(&j, "tick", (long long)ctrl.safety.fault_tick);
-        json_number(&j, "t", ctrl.safety.fault_tick * dt);
-        json_bool(&j, "latched", ctrl.safety.latched);
-        json_end_object(&j);
-    }
-    json_end_array(&j);
-    json_bool(&j, "safe_mode", ctrl.safety.latched);
-    /* The world side's own faults: the valve watchdog (CMD_TIMEOUT) and, over
-     * the bus, BUS_OFF / FRAME_ERRORS / SIM_LOST, each with its first tick. */
+    summary_controller_faults(&j, &ctrl.safety, dt);
     hal_health_t hh;
-    if (hal.ops->health && hal.ops->health(&hal, &hh) == 0) {
-        static const char *const HAL_FAULT_NAMES[] = {
-#define HYQ_FAULT_NAME(name, num, text) [num] = #name,
-            HYQ_FAULT_LIST(HYQ_FAULT_NAME)
-#undef HYQ_FAULT_NAME
-        };
-        json_begin_object(&j, "hal_health");
-        json_begin_array(&j, "faults");
-        for (int i = 0; i < hh.n_faults; i++) {
-            const unsigned code = hh.faults[i].code;
-            json_begin_object(&j, NULL);
-            json_int(&j, "code", (long long)code);
-            json_string(&j, "name", code < sizeof(HAL_FAULT_NAMES) / sizeof(HAL_FAULT_NAMES[0]) && HAL_FAULT_NAMES[code]
-                                        ? HAL_FAULT_NAMES[code] : "UNKNOWN");
-            json_int(&j, "tick", (long long)hh.faults[i].tick);
-            json_number(&j, "t", hh.faults[i].tick * dt);
-            json_end_object(&j);
-        }
-        json_end_array(&j);
-        if (hh.valve_timeouts >= 0)
-            json_int(&j, "valve_timeouts", (long long)hh.valve_timeouts);
-        json_int(&j, "frames_rejected", (long long)hh.frames_rejected);
-        json_int(&j, "frames_lost", (long long)hh.frames_lost);
-        json_int(&j, "ticks_degraded", (long long)hh.ticks_degraded);
-        json_int(&j, "ticks_silent", (long long)hh.ticks_silent);
-        json_int(&j, "frames_corrupted", (long long)hh.frames_corrupted);
-        json_int(&j, "frames_dropped", (long long)hh.frames_dropped);
-        json_int(&j, "frames_duplicated", (long long)hh.frames_duplicated);
-        json_int(&j, "busoff_ticks", (long long)hh.busoff_ticks);
-        json_end_object(&j);
-    }
+    if (hal.ops->health && hal.ops->health(&hal, &hh) == 0)
+        summary_hal_health(&j, &hh, dt);
     if (o.faults.n > 0) {
         hal_fault_counts_t fc;
         hal_fault_counts(&hal, &fc);
-        json_begin_object(&j, "injected");
-        json_begin_array(&j, "specs");
-        for (int i = 0; i < o.faults.n; i++)
-            json_string(&j, NULL, o.faults.items[i]);
-        json_end_array(&j);
-        json_int(&j, "sensors_dropped", (long long)fc.sensors_dropped);
-        json_int(&j, "commands_dropped", (long long)fc.commands_dropped);
-        json_int(&j, "sensors_duplicated", (long long)fc.sensors_duplicated);
-        json_int(&j, "commands_delayed", (long long)fc.commands_delayed);
-        json_int(&j, "sensor_ticks_frozen", (long long)fc.sensor_ticks_frozen);
-        json_int(&j, "sensor_ticks_nan", (long long)fc.sensor_ticks_nan);
-        json_int(&j, "push_ticks", (long long)fc.push_ticks);
-        json_end_object(&j);
+        summary_injected(&j, &fc, &o.faults);
     }
-    json_begin_object(&j, "phases");
-    if (o.mode == CTRL_MODE_TRIAL) {
-        double t0 = 0.0;
-        const uint32_t lens[3] = { cfg.schedule.train_ticks, cfg.schedule.closing_ticks, cfg.schedule.test_ticks };
-        for (int p = 0; p < 3; p++) {
-            json_begin_array(&j, PHASE_NAMES[p]);
-            json_number(&j, NULL, t0);
-            json_number(&j, NULL, t0 + lens[p] * dt);
-            json_end_array(&j);
-            t0 += lens[p] * dt;
-        }
-    }
-    json_end_object(&j);
+    summary_phases(&j, o.mode == CTRL_MODE_TRIAL ? &cfg.schedule : NULL, dt);
     json_begin_object(&j, "nrmse");
     for (int p = 0; p < 3; p++)
-        json_number(&j, PHASE_NAMES[p], metrics_nrmse(&m, p));
+        json_number(&j, TRIAL_PHASE_NAMES[p], metrics_nrmse(&m, p));
     json_string(&j, "definition", "sqrt(mean over ticks and the 16 outputs of (target - prediction)^2) / (max - min of all 16 targets during training)");
     json_end_object(&j);
     json_begin_object(&j, "disturbance");
