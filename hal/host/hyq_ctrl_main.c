@@ -34,7 +34,7 @@ typedef struct {
     const char *hal_spec, *out_dir, *urdf, *lcm_url;
     int mode, stance, quiet, no_plots, input_mode;
     double duration_s, speed, train_s, closing_s, test_s, delay_at_s, delay_for_s, freq_hz;
-    double grf_noise, alpha, physics_dt;
+    double grf_noise, alpha, physics_dt, trunk_mass;
     uint64_t seed, delay_ticks, hidden, taps, net_seed;
     int seen_duration;
     cli_list_t faults;
@@ -96,6 +96,7 @@ static void write_options_json(json_out_t *j, const options_t *o)
     json_string(j, "input_mode", o->input_mode ? "grf-binary" : "grf");
     json_int(j, "net_seed", (long long)o->net_seed);
     json_number(j, "grf_noise_n", o->grf_noise);
+    json_number(j, "trunk_mass_kg", o->trunk_mass);
     json_number(j, "physics_dt", o->physics_dt);
     json_end_object(j);
 }
@@ -122,7 +123,7 @@ int main(int argc, char **argv)
         .delay_for_s = cfg.delay_len_ticks / TICK_HZ,
         .delay_ticks = cfg.delay_ticks,
         .freq_hz = cfg.trot.freq_hz,
-        .grf_noise = world.grf_noise_std, .alpha = cfg.elm.alpha, .physics_dt = world.physics_dt,
+        .grf_noise = world.grf_noise_std, .alpha = cfg.elm.alpha, .trunk_mass = cfg.trunk.mass, .physics_dt = world.physics_dt,
         .seed = world.seed, .hidden = (uint64_t)cfg.elm.hidden, .taps = (uint64_t)cfg.elm.taps,
         .net_seed = cfg.elm.seed, .input_mode = (int)cfg.elm.input_mode,
     };
@@ -148,6 +149,7 @@ int main(int argc, char **argv)
         { "alpha", CLI_DOUBLE, &o.alpha, 1e-9, 1e9, NULL, "RLS regulariser, P0 = I/alpha", NULL },
         { "input-mode", CLI_CHOICE, &o.input_mode, 0, 0, "grf|grf-binary", "network inputs (default grf)", NULL },
         { "net-seed", CLI_UINT, &o.net_seed, 0, 4294967295.0, NULL, "seed of the network's random weights (same for every trial)", NULL },
+        { "trunk-mass", CLI_DOUBLE, &o.trunk_mass, 1.0, 500.0, NULL, "mass the trunk controller compensates [kg] (default: the URDF's total)", NULL },
         { "grf-noise", CLI_DOUBLE, &o.grf_noise, 0.0, 1000.0, NULL, "load-cell noise std [N] (default 5)", NULL },
         { "physics-dt", CLI_DOUBLE, &o.physics_dt, 1e-4, 0.004, NULL, "physics step [s], must divide 4 ms (default 0.001)", NULL },
         { "fault", CLI_LIST, &o.faults, 0, 0, NULL, "inject a fault KIND:ARGS, repeatable (docs/faults.md)", NULL },
@@ -192,6 +194,7 @@ int main(int argc, char **argv)
     cfg.delay_len_ticks = (uint32_t)lround(o.delay_for_s * TICK_HZ);
     cfg.delay_ticks = (uint32_t)o.delay_ticks;
     cfg.trot.freq_hz = (float)o.freq_hz;
+    cfg.trunk.mass = (float)o.trunk_mass;
     cfg.trot.speed = (float)o.speed;
     cfg.elm.hidden = (int)o.hidden;
     cfg.elm.taps = (int)o.taps;
