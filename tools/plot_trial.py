@@ -134,15 +134,12 @@ def plot_limit_cycle(log, path, leg="LF"):
     for ax, (xl, yl, tx, ty, px, py) in zip(axes, panels):
         ax.plot(tx, ty, color="tab:blue", lw=1.6, zorder=3, label="target (RCF)")
         if np.any(drive):
-            first_div = int(np.argmax(div)) if np.any(div) else len(div)
-            ok = drive.copy()
-            ok[first_div:] = False
-            ax.plot(yp[ok, px], yp[ok, py], color="tab:orange", lw=0.6, label="prediction")
-            if np.any(div):
-                late = drive.copy()
-                late[:first_div] = False
-                ax.plot(yp[late, px], yp[late, py], color="tab:green", lw=0.6,
-                        label="prediction after divergence (t > %.1f s)" % log.t[first_div])
+            ok = drive & ~div
+            ax.plot(np.where(ok, yp[:, px], np.nan), np.where(ok, yp[:, py], np.nan), color="tab:orange",
+                    lw=0.6, label="prediction")
+            if np.any(div):  # the divergent ticks only: a recovered trial returns to orange
+                ax.plot(np.where(div, yp[:, px], np.nan), np.where(div, yp[:, py], np.nan), color="tab:green",
+                        lw=0.6, label="prediction while divergent (%.1f s in all)" % (np.sum(div) / hyq_log.TICK_HZ))
             last = np.flatnonzero(drive)[-1]
             ax.plot(yp[last, px], yp[last, py], "ko", ms=6, label="end of trial")
         ax.set_xlabel(xl)
