@@ -26,7 +26,7 @@ ARM_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion 
                -Ifirmware -Ifirmware/target -I$(GEN)
 ARM_LD      := firmware/target/m4_image.ld
 # nano.specs: newlib-nano's libc and libm; no nosys.specs and no _sbrk of our
-# own, so a reference to malloc (which needs _sbrk) cannot link.
+# own, so anything that pulls in the heap allocator (it needs _sbrk) cannot link.
 ARM_LDFLAGS := $(ARM_ARCH) --specs=nano.specs -nostartfiles -T $(ARM_LD) -Wl,--gc-sections
 ARM_LIBS    := -lm -lc -lgcc
 ARM_TGT     := startup_m4 semihost insn_counter replay_core replay_main_arm
@@ -80,15 +80,6 @@ $(ARM_DIR)/fast/hyq_replay_host: $(ARM_DIR)/fast/host/replay_core.o $(ARM_DIR)/f
 
 # Sizes of the controller's parts as the target compiler sees them.
 $(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(BUILD)/.arm-deps-ok
-	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
-
-# Negative test of "no heap": an object that calls malloc, linked like the
-# image, must fail; the same object without the call (control) must link.
-$(ARM_DIR)/heap_probe.o: firmware/target/heap_probe.c $(BUILD)/.arm-deps-ok
-	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_CFLAGS) -DPROBE_USES_HEAP -c $< -o $@
-$(ARM_DIR)/heap_probe_control.o: firmware/target/heap_probe.c $(BUILD)/.arm-deps-ok
 	@mkdir -p $(dir $@)
 	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
 

@@ -12,6 +12,16 @@ $(ARM_DIR)/record_trial: firmware/target/record_trial.c $(ARM_DIR)/std/host/repl
 $(ARM_DIR)/trial_seq.bin: $(ARM_DIR)/record_trial $(URDF)
 	HYQ_URDF=$(URDF) $< $@.tmp $(ARM_DIR)/trial_live.bin && mv $@.tmp $@
 
+# Negative test of "no heap": an object that allocates (test/arm/heap_probe.c, kept
+# outside firmware/ on purpose), linked like the
+# image, must fail; the same object without the call (control) must link.
+$(ARM_DIR)/heap_probe.o: test/arm/heap_probe.c $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) -DPROBE_USES_HEAP -c $< -o $@
+$(ARM_DIR)/heap_probe_control.o: test/arm/heap_probe.c $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
+
 # The emulation check (CMocka, host): runs qemu and the host replays itself.
 ARM_TEST_DEFS := -DARM_DIR='"$(ARM_DIR)"' -DARM_QEMU='"$(ARM_QEMU)"' \
                  -DARM_LINK='"$(ARM_CC) $(ARM_LDFLAGS)"' -DARM_LIBS='"$(ARM_LIBS)"'

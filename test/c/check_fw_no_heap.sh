@@ -16,6 +16,15 @@ if ! nm "$tmp/bad.o" | grep -Eq "$heap_re"; then
     echo "check_fw_no_heap: self-test failed (detector missed malloc)" >&2; exit 1
 fi
 
+# Sources too: the objects cover firmware/*.c, the sources also firmware/target/
+# (the Cortex-M4F harness), which the host library does not build.
+src_re='\b(malloc|calloc|realloc|free|aligned_alloc|posix_memalign)[[:space:]]*\('
+printf 'x = malloc (4);\n' > "$tmp/bad_src.c"
+grep -Eq "$src_re" "$tmp/bad_src.c" || { echo "check_fw_no_heap: self-test failed (source detector)" >&2; exit 1; }
+if grep -rnE --include='*.c' --include='*.h' "$src_re" firmware/; then
+    echo "check_fw_no_heap: FAIL, firmware/ sources call the heap (lines above)" >&2; exit 1
+fi
+
 if nm "$lib" | grep -E "$heap_re"; then
     echo "check_fw_no_heap: FAIL, $lib references the heap (symbols above)" >&2; exit 1
 fi

@@ -3,7 +3,8 @@
  * image's linker script and libraries, the PROBE_USES_HEAP build must fail (malloc
  * needs _sbrk, which nothing provides); the control build, identical but for the
  * call, must link (so the failure is the heap's and nothing else's).
- * Used by test/arm/test_arm_replay.c.
+ * Used by test/arm/test_arm_replay.c.  It lives in test/, not firmware/: firmware/
+ * must not reach the heap, and this file exists only to prove it cannot.
  */
 #include <stdint.h>
 #include <stdlib.h>
