@@ -9,18 +9,28 @@
 
 #include "hyq_types.h"
 
-#define HYQ_STAND_HAA        (-0.2f)   /* all legs: slightly abducted */
-#define HYQ_STAND_HFE_FRONT  ( 0.75f)
-#define HYQ_STAND_HFE_HIND   (-0.75f)
-#define HYQ_STAND_KFE_FRONT  (-1.5f)   /* front knees point backward */
-#define HYQ_STAND_KFE_HIND   ( 1.5f)   /* hind knees point forward */
+/* The numbers, once, in double (the simulator uses them as they are) ... */
+#define HYQ_STAND_HAA_RAD        (-0.2)    /* all legs: slightly abducted */
+#define HYQ_STAND_HFE_FRONT_RAD  ( 0.75)
+#define HYQ_STAND_HFE_HIND_RAD   (-0.75)
+#define HYQ_STAND_KFE_FRONT_RAD  (-1.5)    /* front knees point backward */
+#define HYQ_STAND_KFE_HIND_RAD   ( 1.5)    /* hind knees point forward */
+/* ... and as the firmware's float32. */
+#define HYQ_STAND_HAA        ((float)HYQ_STAND_HAA_RAD)
+#define HYQ_STAND_HFE_FRONT  ((float)HYQ_STAND_HFE_FRONT_RAD)
+#define HYQ_STAND_HFE_HIND   ((float)HYQ_STAND_HFE_HIND_RAD)
+#define HYQ_STAND_KFE_FRONT  ((float)HYQ_STAND_KFE_FRONT_RAD)
+#define HYQ_STAND_KFE_HIND   ((float)HYQ_STAND_KFE_HIND_RAD)
 
-/* All 12 joints, order LF, RF, LH, RH x HAA, HFE, KFE. */
-#define HYQ_STANDING_POSE_INIT { \
-    HYQ_STAND_HAA, HYQ_STAND_HFE_FRONT, HYQ_STAND_KFE_FRONT, \
-    HYQ_STAND_HAA, HYQ_STAND_HFE_FRONT, HYQ_STAND_KFE_FRONT, \
-    HYQ_STAND_HAA, HYQ_STAND_HFE_HIND,  HYQ_STAND_KFE_HIND,  \
-    HYQ_STAND_HAA, HYQ_STAND_HFE_HIND,  HYQ_STAND_KFE_HIND }
+/* All 12 joints, order LF, RF, LH, RH x HAA, HFE, KFE; X is a suffix: the
+ * float list is HYQ_STANDING_POSE_INIT, the double one HYQ_STANDING_POSE_INIT_RAD. */
+#define HYQ_STANDING_POSE_LIST(X) { \
+    HYQ_STAND_HAA##X, HYQ_STAND_HFE_FRONT##X, HYQ_STAND_KFE_FRONT##X, \
+    HYQ_STAND_HAA##X, HYQ_STAND_HFE_FRONT##X, HYQ_STAND_KFE_FRONT##X, \
+    HYQ_STAND_HAA##X, HYQ_STAND_HFE_HIND##X,  HYQ_STAND_KFE_HIND##X,  \
+    HYQ_STAND_HAA##X, HYQ_STAND_HFE_HIND##X,  HYQ_STAND_KFE_HIND##X }
+#define HYQ_STANDING_POSE_INIT     HYQ_STANDING_POSE_LIST()
+#define HYQ_STANDING_POSE_INIT_RAD HYQ_STANDING_POSE_LIST(_RAD)
 
 /* The standing joints of one leg (legs 0, 1 are front). */
 static inline void hyq_standing_leg(int leg, float q[3])

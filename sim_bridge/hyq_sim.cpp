@@ -10,6 +10,7 @@
  * out around every step so that several instances in one thread stay
  * independent and deterministic).
  */
+#include "standing_pose.h"
 #include "hyq_sim.h"
 #include "sim_actuator.hpp"
 #include "sim_model.hpp"
@@ -29,11 +30,9 @@ using hyqsim::kLegs;
 
 namespace {
 
-/* Standing pose: SRDF "standing" of hyq_description (hyq-model.md section 6).
- * Not in the URDF, hence named constants here. Per leg HAA, HFE, KFE. */
-constexpr double kStandHAA = -0.2;
-constexpr double kStandHFEFront = 0.75, kStandHFEHind = -0.75;
-constexpr double kStandKFEFront = -1.5, kStandKFEHind = 1.5;
+/* Standing pose: the SRDF "standing" posture, defined once in
+ * firmware/standing_pose.h (the controller starts from the same pose). */
+constexpr double kStanding[HYQ_SIM_JOINTS] = HYQ_STANDING_POSE_INIT_RAD;
 
 constexpr double kGravity = 9.81;            /* m/s^2 */
 
@@ -379,12 +378,7 @@ void hyq_sim_config_default(hyq_sim_config_t *cfg)
 
 void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS])
 {
-    for (int l = 0; l < kLegs; ++l) {
-        const bool front = l < 2;   /* LF, RF, LH, RH */
-        q[3 * l + 0] = kStandHAA;
-        q[3 * l + 1] = front ? kStandHFEFront : kStandHFEHind;
-        q[3 * l + 2] = front ? kStandKFEFront : kStandKFEHind;
-    }
+    for (int j = 0; j < HYQ_SIM_JOINTS; ++j) q[j] = kStanding[j];
 }
 
 hyq_sim_t *hyq_sim_create(const hyq_sim_config_t *cfg, char *err, size_t errlen)

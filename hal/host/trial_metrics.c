@@ -20,6 +20,10 @@ void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double f
     m->drift_t1 = drift_t1;
     m->win_len = (uint32_t)lround(1.0 / (target_freq_hz * dt));
     m->fall_time_s = NAN;
+    safety_params_t sp; /* one fall criterion: the firmware's */
+    safety_params_default(&sp);
+    m->fall_min_height = sp.fall_min_height;
+    m->fall_max_tilt = sp.fall_max_tilt;
 }
 
 static void track_contacts(trial_metrics_t *m, double t, const float grf[HYQ_NUM_LEGS])
@@ -110,8 +114,8 @@ int metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel, 
             track_phase(m, t, tel);
     }
     track_contacts(m, t, grf);
-    if (!m->fell && (trunk_pos[2] < FALL_MIN_HEIGHT_M || fabs(trunk_rpy[0]) > FALL_MAX_TILT_RAD ||
-                     fabs(trunk_rpy[1]) > FALL_MAX_TILT_RAD)) {
+    if (!m->fell && (trunk_pos[2] < m->fall_min_height || fabs(trunk_rpy[0]) > m->fall_max_tilt ||
+                     fabs(trunk_rpy[1]) > m->fall_max_tilt)) {
         m->fell = 1;
         m->fall_time_s = t;
         return 1;

@@ -10,8 +10,6 @@
 #include <stdint.h>
 #include "controller.h"
 
-#define FALL_MIN_HEIGHT_M 0.35   /* the original code's fall criterion */
-#define FALL_MAX_TILT_RAD 0.8
 #define CONTACT_ON_N  60.0       /* foot-force contact detection, with hysteresis */
 #define CONTACT_OFF_N 30.0
 
@@ -33,7 +31,8 @@ typedef struct {
     double acc_pred[2][2], acc_tgt[2][2];    /* [foot][re, im] */
     int windows;
     double phase_first[2], phase_last[2];
-    /* Falls. */
+    /* Falls: the firmware's criterion (safety_params_t), on ground truth. */
+    double fall_min_height, fall_max_tilt;
     int fell;
     double fall_time_s;
 } trial_metrics_t;
