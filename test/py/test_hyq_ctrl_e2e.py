@@ -84,8 +84,9 @@ def test_summary_has_the_documented_keys(tmp_path):
         assert key in s
     assert s["hal"] == "ode" and s["mode"] == "trial" and s["stance"] == "pse"
     assert s["ticks"] == 4 * 250 and s["phases"]["closing"] == [2, 3]
-    assert s["realtime_factor"] > 1
-    assert 0 < s["tick_time_mean_us"] <= s["tick_time_max_us"] and s["deadline_overruns"] >= 0
+    # timing figures are reported, not judged here (make bench does that)
+    assert s["realtime_factor"] > 0 and 0 < s["tick_time_mean_us"] <= s["tick_time_max_us"]
+    assert isinstance(s["deadline_overruns"], int)
 
 
 @pytest.mark.parametrize("speed", ["0", "0.25"])
