@@ -1,11 +1,14 @@
 # test/fuzz: libFuzzer targets for every decoder and parser (clang-14).
 #   make fuzz FUZZ_SECONDS=60   each target for that long; figures in build/fuzz/fuzz.json
-#   make test runs each for FUZZ_SMOKE_SECONDS plus the saved regression inputs.
+#   make test replays the saved regression inputs and runs each target for
+#   FUZZ_SMOKE_RUNS inputs from the checked-in corpus with a fixed seed, so the
+#   smoke run is the same in every CI run (exploration is `make fuzz`'s job).
 # Crashes land in build/fuzz/artifacts/; once fixed, the input is saved in
 # test/fuzz/regressions/<target>/ and replayed by every `make test`.
+# test/fuzz/<target>.lsan.supp: leak suppressions for third-party code (see the file).
 
 FUZZ_SECONDS       ?= 30
-FUZZ_SMOKE_SECONDS ?= 3
+FUZZ_SMOKE_RUNS    ?= 5000
 FUZZ_DIR   := $(BUILD)/fuzz
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_INC   := $(INC) -Itools/hyq_elm -Ihal/host
@@ -31,15 +34,19 @@ FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 fuzz-deps: deps
 	@tools/setup_deps.sh clang-14 libclang-rt-14-dev
 
-# $(1): seconds per target
+# $(1): libFuzzer limits, $(2): what they mean (for the log), $(3): 1 = start from
+# the checked-in corpus only (a fresh work directory)
 define run_fuzzers
 	@set -e; mkdir -p $(FUZZ_DIR)/artifacts; \
 	for t in $(FUZZ_TARGETS); do \
-	    bin=$(FUZZ_DIR)/fuzz_$$t; work=$(FUZZ_DIR)/corpus/$$t; mkdir -p $$work; \
+	    bin=$(FUZZ_DIR)/fuzz_$$t; work=$(FUZZ_DIR)/corpus/$$t; \
+	    if [ "$(3)" = 1 ]; then work=$(FUZZ_DIR)/smoke/$$t; rm -rf $$work; fi; mkdir -p $$work; \
+	    supp=test/fuzz/$$t.lsan.supp; if [ -f $$supp ]; then export LSAN_OPTIONS=suppressions=$$PWD/$$supp; \
+	        else unset LSAN_OPTIONS; fi; \
 	    if ls test/fuzz/regressions/$$t/* >/dev/null 2>&1; then \
 	        echo "== fuzz $$t: replaying regressions"; $$bin test/fuzz/regressions/$$t/* 2>&1 | tail -1; fi; \
-	    echo "== fuzz $$t: $(1) s"; \
-	    $$bin -max_total_time=$(1) -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/artifacts/$$t- \
+	    echo "== fuzz $$t: $(2)"; \
+	    $$bin $(1) -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/artifacts/$$t- \
 	        -close_fd_mask=3 $$work test/fuzz/corpus/$$t > $(FUZZ_DIR)/$$t.log 2>&1 \
 	        || { tail -30 $(FUZZ_DIR)/$$t.log; echo "fuzz $$t: CRASH (input in $(FUZZ_DIR)/artifacts/)"; exit 1; }; \
 	    grep -E 'stat::number_of_executed_units' $(FUZZ_DIR)/$$t.log; \
@@ -48,7 +55,7 @@ define run_fuzzers
 endef
 
 fuzz: fuzz-deps $(FUZZ_BINS)
-	$(call run_fuzzers,$(FUZZ_SECONDS))
+	$(call run_fuzzers,-max_total_time=$(FUZZ_SECONDS),$(FUZZ_SECONDS) s,0)
 	@cat $(FUZZ_DIR)/fuzz.json
 fuzz-smoke: fuzz-deps $(FUZZ_BINS)
-	$(call run_fuzzers,$(FUZZ_SMOKE_SECONDS))
+	$(call run_fuzzers,-runs=$(FUZZ_SMOKE_RUNS) -seed=1,$(FUZZ_SMOKE_RUNS) inputs seed 1,1)

@@ -13,7 +13,8 @@ for t in targets:
         "executions": int(stat.get("number_of_executed_units", 0)),
         "seconds": int(stat.get("total_time", 0) or 0),
         "peak_rss_mb": int(stat.get("peak_rss_mb", 0)),
-        "corpus_files": len(os.listdir(os.path.join(fuzz_dir, "corpus", t))),
+        "corpus_files": len(os.listdir(os.path.join(fuzz_dir, "corpus", t)))
+        if os.path.isdir(os.path.join(fuzz_dir, "corpus", t)) else 0,
         "crashes": len([f for f in os.listdir(os.path.join(fuzz_dir, "artifacts")) if f.startswith(t + "-")]),
     }
 print(json.dumps(out, indent=2, sort_keys=True))
