@@ -36,7 +36,7 @@ CC       ?= gcc
 CXX      ?= g++
 OPT      ?= -O2
 WARN     := -Wall -Wextra -Werror
-INC      := -Ifirmware -I$(GEN) -Ihal -Isim_bridge -I$(GEN)/lcm
+INC      := -Ifirmware -I$(GEN) -Ihal -Isim_bridge -I$(GEN)/lcm -Itools/common
 # firmware/: C11, float32, no heap, no OS.
 FW_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion $(OPT) -g $(INC)
 # host code (hal/, tools/*.c, tests): C11 with POSIX.
@@ -118,10 +118,13 @@ $(BUILD)/libhyqsim.a: $(SIM_OBJS)
 
 # ---------------------------------------------------------------- HAL + host programs
 HAL_SRCS  := $(wildcard hal/*.c)
-HOST_SRCS := $(wildcard hal/host/*.c)
+HOST_SRCS := $(wildcard hal/host/*.c tools/common/*.c)
 HAL_OBJS  := $(patsubst %.c,$(BUILD)/%.o,$(HAL_SRCS))
 HOST_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(HOST_SRCS))
-$(BUILD)/hal/%.o: hal/%.c $(GENERATED) $(wildcard hal/*.h hal/host/*.h firmware/*.h)
+$(BUILD)/hal/%.o: hal/%.c $(GENERATED) $(wildcard hal/*.h hal/host/*.h tools/common/*.h firmware/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+$(BUILD)/tools/common/%.o: tools/common/%.c $(wildcard tools/common/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/lcm/%.o: $(GEN)/lcm/%.c $(GEN)/lcm/.ok
