@@ -118,13 +118,16 @@ $(BUILD)/libhyqsim.a: $(SIM_OBJS)
 
 # ---------------------------------------------------------------- HAL + host programs
 HAL_SRCS  := $(wildcard hal/*.c)
-HOST_SRCS := $(wildcard hal/host/*.c tools/common/*.c)
+HOST_SRCS := $(wildcard tools/hyq_ctrl/*.c tools/common/*.c)
 HAL_OBJS  := $(patsubst %.c,$(BUILD)/%.o,$(HAL_SRCS))
 HOST_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(HOST_SRCS))
-$(BUILD)/hal/%.o: hal/%.c $(GENERATED) $(wildcard hal/*.h hal/host/*.h tools/common/*.h firmware/*.h)
+$(BUILD)/hal/%.o: hal/%.c $(GENERATED) $(wildcard hal/*.h tools/common/*.h firmware/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/tools/common/%.o: tools/common/%.c $(wildcard tools/common/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+$(BUILD)/tools/hyq_ctrl/%.o: tools/hyq_ctrl/%.c $(GENERATED) $(wildcard tools/hyq_ctrl/*.h tools/common/*.h hal/*.h firmware/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/lcm/%.o: $(GEN)/lcm/%.c $(GEN)/lcm/.ok
