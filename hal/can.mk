@@ -47,10 +47,10 @@ HAL_OBJS += $(CAN_OBJS)
 hyq_ctrl: $(CAN_OBJS)
 
 # ./hyq_sim: the ODE HyQ behind the bus.
-$(BUILD)/sim_bridge/bus/hyq_sim_main.o: sim_bridge/bus/hyq_sim_main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h tools/common/cli.h
+$(BUILD)/tools/hyq_sim/main.o: tools/hyq_sim/main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h tools/common/cli.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
-HYQ_SIM_DEPS := $(BUILD)/sim_bridge/bus/hyq_sim_main.o $(BUILD)/tools/common/cli.o $(BUILD)/hal/hal_registry.o \
+HYQ_SIM_DEPS := $(BUILD)/tools/hyq_sim/main.o $(BUILD)/tools/common/cli.o $(BUILD)/hal/hal_registry.o \
                 $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_world.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
 hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	$(CXX) $(LDFLAGS) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
