@@ -107,11 +107,14 @@ $(BUILD)/libhyqfw.a: $(FW_OBJS)
 	    echo "error: firmware references the heap" >&2; rm -f $@; exit 1; fi
 
 # ---------------------------------------------------------------- simulator
-SIM_SRCS := $(wildcard sim_bridge/*.cpp)
-SIM_OBJS := $(patsubst %.cpp,$(BUILD)/%.o,$(SIM_SRCS))
+SIM_SRCS := $(wildcard sim_bridge/*.cpp sim_bridge/*.c)
+SIM_OBJS := $(patsubst %,$(BUILD)/%.o,$(basename $(SIM_SRCS)))
 $(BUILD)/sim_bridge/%.o: sim_bridge/%.cpp $(GENERATED) $(wildcard sim_bridge/*.h sim_bridge/*.hpp)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CXXFLAGS) -c $< -o $@
+$(BUILD)/sim_bridge/%.o: sim_bridge/%.c $(GENERATED) $(wildcard sim_bridge/*.h hal/hal.h firmware/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/libhyqsim.a: $(SIM_OBJS)
 	@rm -f $@
 	ar rcs $@ $^

@@ -51,7 +51,7 @@ $(BUILD)/tools/hyq_sim/main.o: tools/hyq_sim/main.c $(CAN_GEN)/.ok $(CAN_HDRS) $
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
 HYQ_SIM_DEPS := $(BUILD)/tools/hyq_sim/main.o $(BUILD)/tools/common/cli.o $(BUILD)/hal/hal_registry.o \
-                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_world.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
+                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
 hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	$(CXX) $(LDFLAGS) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
 PROGRAMS += hyq_sim
@@ -59,7 +59,7 @@ PROGRAMS += hyq_sim
 # ---- tests: test/c/test_can_*.c are CMocka tests of the bus; this rule (a
 # shorter stem than the top-level one) links them with the codec, transports
 # and the in-process simulator.  The top-level test-c runs them.
-CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_world.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o
+CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o
 $(BUILD)/test/test_can_%: test/c/test_can_%.c $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(CAN_HDRS)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@.o

@@ -36,7 +36,7 @@ typedef struct {
 } hal_world_options_t;
 
 void hal_world_options_default(hal_world_options_t *o);
-/* The simulator these options describe (hal_world.c); NULL with a message in err. */
+/* The simulator these options describe (sim_bridge/world.c); NULL with a message in err. */
 struct hyq_sim *hal_world_create_sim(const hal_world_options_t *w, char *err, size_t errlen);
 
 typedef struct hal hal_t;

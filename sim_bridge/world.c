@@ -1,5 +1,5 @@
 /*
- * hal_world.c - the simulated world's options: their defaults, and the one
+ * world.c - the simulated world's options: their defaults, and the one
  * place they become a simulator configuration (used by the ode backend and
  * by the bus nodes of vbus and ./hyq_sim).
  */
