@@ -34,12 +34,16 @@ $(BUILD)/libhyqcan.a: $(CAN_FW_OBJS)
 	    echo "error: the CAN codec references the heap" >&2; rm -f $@; exit 1; fi
 
 # Host side: transports and the simulated nodes.
-CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_sim_nodes.o \
-                 $(BUILD)/hal/can/can_frame_faults.o
+CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_frame_faults.o
 $(CAN_HOST_OBJS): $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h sim_bridge/hyq_sim.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
-CAN_OBJS := $(CAN_FW_OBJS) $(CAN_HOST_OBJS)
+# The simulated robot's bus nodes (sim_bridge/bus/): they speak the same codec.
+SIM_BUS_OBJS := $(BUILD)/sim_bridge/bus/can_sim_nodes.o
+$(SIM_BUS_OBJS): $(BUILD)/sim_bridge/bus/%.o: sim_bridge/bus/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) $(wildcard sim_bridge/bus/*.h) hal/hal.h sim_bridge/hyq_sim.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) -c $< -o $@
+CAN_OBJS := $(CAN_FW_OBJS) $(CAN_HOST_OBJS) $(SIM_BUS_OBJS)
 
 # The HAL backends in hal/ are built by the top-level rule; they need the codec.
 $(BUILD)/hal/hal_can.o: $(CAN_GEN)/.ok $(CAN_HDRS)

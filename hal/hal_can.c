@@ -7,7 +7,7 @@
  *        robot, on the other end.
  *   vbus[:stats=PATH][,log=PATH]
  *        the same frames over an in-process virtual bus to the ODE HyQ
- *        (hal/can/can_sim_nodes.c): every ordinary trial exercises the codec
+ *        (sim_bridge/bus/can_sim_nodes.c): every ordinary trial exercises the codec
  *        and the E2E checks, deterministically, and gives bit for bit the
  *        trial a two-process run over vcan gives.
  *
@@ -32,7 +32,7 @@
 #include <time.h>
 
 #include "can/can_frame_faults.h"
-#include "can/can_sim_nodes.h"
+#include "bus/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "can/can_vbus.h"
 #include "can/hyq_can_map.h"

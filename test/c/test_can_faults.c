@@ -16,7 +16,7 @@
 
 #include "can/can_e2e.h"
 #include "can/can_frame_faults.h"
-#include "can/can_sim_nodes.h"
+#include "bus/can_sim_nodes.h"
 #include "can/hyq_can_map.h"
 #include "fault_codes.h"
 #include "hal.h"

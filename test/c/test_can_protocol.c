@@ -15,7 +15,7 @@
 #include <cmocka.h>
 
 #include "can/can_e2e.h"
-#include "can/can_sim_nodes.h"
+#include "bus/can_sim_nodes.h"
 #include "can/can_vbus.h"
 #include "can/hyq_can_map.h"
 #include "hal.h"

@@ -27,7 +27,7 @@
 #include <unistd.h>
 
 #include "can/can_frame_faults.h"
-#include "can/can_sim_nodes.h"
+#include "bus/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "cli.h"
 #include "hal.h"

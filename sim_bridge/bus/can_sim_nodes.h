@@ -27,7 +27,7 @@
 #include <stdint.h>
 
 #include "hal.h"
-#include "hyq_can_map.h"
+#include "can/hyq_can_map.h"
 
 #define CAN_SIM_MAX_SYNC_GAP 15000u   /* ticks (60 s): the longest catch-up after a silent controller */
 #define CAN_SIM_MAX_REPLY (HYQ_CAN_SENSOR_FRAMES + HYQ_CAN_NUM_NODES)
