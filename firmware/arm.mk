@@ -57,8 +57,11 @@ $(ARM_DIR)/$(1)/hyq_replay.elf: $(patsubst %,$(ARM_DIR)/$(1)/fw/%.o,$(ARM_FW_NAM
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map=$$(basename $$@).map -o $$@ $$(filter %.o,$$^) $(ARM_LIBS)
 	@if $(ARM_NM) $$@ | grep -iE ' T (malloc|_malloc_r|_sbrk)$$$$' >/dev/null; then \
 	    echo "error: the image contains the heap" >&2; rm -f $$@; exit 1; fi
-# The host build of the same harness.
+# The host build of the same harness (its host main is test/arm/replay_main_host.c).
 $(ARM_DIR)/$(1)/host/%.o: firmware/target/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+	@mkdir -p $$(dir $$@)
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+$(ARM_DIR)/$(1)/host/%.o: test/arm/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
 	@mkdir -p $$(dir $$@)
 	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
 $(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)

@@ -4,7 +4,7 @@
 # after hal/*.mk has added its objects to HAL_OBJS (record_trial links the HAL).
 
 # A short real trial on the host (ODE through the HAL): the recorded input sequence.
-$(ARM_DIR)/record_trial: firmware/target/record_trial.c $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) \
+$(ARM_DIR)/record_trial: test/arm/record_trial.c $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) \
                          $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Ifirmware/target -c $< -o $@.o

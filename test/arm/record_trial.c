@@ -1,6 +1,7 @@
 /*
- * record_trial.c - host program: runs a short real trial (the ODE-simulated
- * HyQ through the HAL, the controller in the loop) and records, per tick, the
+ * record_trial.c - host program (it links the HAL and ODE, so it lives in
+ * test/arm/, not firmware/): runs a short real trial (the ODE-simulated HyQ
+ * through the HAL, the controller in the loop) and records, per tick, the
  * sensor values the controller saw: the input sequence of the embedded-target
  * check.  It also writes what the controller commanded live, in the replay
  * output format, so the host replay can be checked against the live run.
