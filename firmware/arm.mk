@@ -6,7 +6,8 @@
 #   make test-c         also runs build/arm/test_arm_replay: the image under
 #                       qemu (mps2-an386, semihosting) against the host build
 #                       (rules in test/arm/arm.mk, included after hal/*.mk)
-#   make bench          also runs bench-arm: instructions per tick (qemu -icount)
+#   make bench          also runs bench-arm: instructions per tick (qemu -icount;
+#                       rules and scripts in test/bench/)
 #
 # Two variants of everything: std (libm tanhf) and fast (HYQ_FAST_TANH: the
 # hidden layer's tanhf replaced by firmware/target/fast_tanh.h at compile time).
@@ -86,37 +87,10 @@ $(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c $(GEN)/hyq_robot_params.h 
 	@mkdir -p $(dir $@)
 	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
 
-.PHONY: firmware-arm bench-arm
+.PHONY: firmware-arm
 firmware-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/mem_layout.o
-	python3 firmware/target/size_report.py --size $(ARM_SIZE) --nm $(ARM_NM) --cc $(ARM_CC) \
+	python3 test/bench/arm/size_report.py --size $(ARM_SIZE) --nm $(ARM_NM) --cc $(ARM_CC) \
 	    --layout $(ARM_DIR)/mem_layout.o --image std=$(ARM_DIR)/std/hyq_replay.elf \
 	    --image fast_tanh=$(ARM_DIR)/fast/hyq_replay.elf --flags "$(ARM_CFLAGS)" > $(BUILD)/firmware-arm.json.tmp
 	@mv $(BUILD)/firmware-arm.json.tmp $(BUILD)/firmware-arm.json
 	@cat $(BUILD)/firmware-arm.json
-
-# Instructions per tick on the emulated M4 (-icount shift=0: 1 ns per
-# instruction, counted by the image's SysTick), every tick of the recorded
-# trial; then modelled cycles from an execution trace of a few ticks of each
-# kind (firmware/target/cycle_model.py).
-ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
-ARM_CYCLE_TICKS := 12
-bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
-           $(ARM_DIR)/trial_seq.bin
-	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
-	@set -e; for v in std fast fma; do for m in trial target; do \
-	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
-	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; done; done
-	@set -e; b=$(ARM_DIR)/bench; \
-	python3 firmware/target/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-train.bin train $(ARM_CYCLE_TICKS); \
-	python3 firmware/target/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-predict.bin predict $(ARM_CYCLE_TICKS); \
-	for v in std fast fma; do for k in train predict target; do \
-	    seq=$$b/seq-$$k.bin; extra=""; skip=1; [ $$k = train ] || skip=41; \
-	    [ $$k = target ] && seq=$$b/seq-predict.bin && extra=,arg=target; \
-	    $(ARM_QEMU_RUN) -d in_asm,exec,nochain -D $$b/trace.log \
-	      -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$$seq,arg=$$b/short.bin$$extra \
-	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; \
-	    python3 firmware/target/cycle_model.py $$b/trace.log --skip $$skip > $$b/cycles-$$v-$$k.json; rm -f $$b/trace.log; \
-	done; done
-	python3 firmware/target/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
-	@cat $(BUILD)/bench/firmware_arm.json
-BENCH_RUNS += bench-arm

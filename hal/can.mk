@@ -73,21 +73,6 @@ EXTRA_TESTS += $(BUILD)/libhyqcan.a
 # ---- hardware in the loop: two processes over a real vcan (in a VM when the
 # kernel has no CAN).  See docs/hil.md.
 # make test runs it as one of its groups (Makefile TEST_GROUPS).
-.PHONY: hil bench-hil
+.PHONY: hil
 hil: sim
 	tools/hil.sh
-# Real-time behaviour over the vcan (the simulator paced at 250 Hz of the wall
-# clock): rate, jitter, round trip, deadline misses -- measured, not judged.
-bench-hil: sim
-	@mkdir -p $(BUILD)/bench
-	HIL_BENCH=1 HIL_OUT=$(BUILD)/hil/bench tools/hil.sh
-	@cp $(BUILD)/hil/bench/hil_bench.json $(BUILD)/bench/hil.json
-BENCH_RUNS += bench-hil
-
-# ---- benchmark: what the codec costs per trial, the bus-load budget (make bench)
-.PHONY: bench-can
-bench-can: hyq_ctrl $(VENV)/.ok
-	@mkdir -p $(BUILD)/bench
-	$(PY) hal/can/bench_can.py > $(BUILD)/bench/can.json
-	@cat $(BUILD)/bench/can.json
-BENCH_RUNS += bench-can

@@ -1,4 +1,9 @@
-# test/bench: whole-tick and whole-trial benchmarks (make bench).
+# test/bench: every benchmark (make bench); each writes one JSON object into
+# build/bench/, merged into build/bench.json.  Timing lives here, never in a
+# test's pass/fail.
+#   bench-ctrl   one controller tick (host)       bench-trial  whole trials, campaign throughput
+#   bench-sim    the simulator alone               bench-elm    ELM: firmware vs Eigen vs numpy
+#   bench-can    what the bus costs per trial      bench-arm    instructions per tick on the M4 (qemu)
 
 $(BUILD)/bench_bin/bench_ctrl: test/bench/bench_ctrl.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
@@ -21,3 +26,78 @@ bench-trial: hyq_ctrl $(VENV)/.ok
 	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign > $(BUILD)/bench/trial.json
 	@cat $(BUILD)/bench/trial.json
 BENCH_RUNS += bench-ctrl bench-trial
+
+# ---- the simulator alone: 180 s of PD standing
+$(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a sim_bridge/hyq_sim.h
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) $< -o $@ $(BUILD)/libhyqsim.a $(SIM_LIBS)
+
+.PHONY: bench-sim
+bench-sim: $(BUILD)/bench_bin/bench_sim
+	@mkdir -p $(BUILD)/bench
+	$< $(URDF) $(BUILD)/bench/sim.json
+	@cat $(BUILD)/bench/sim.json
+BENCH_RUNS += bench-sim
+
+# ---- the ELM: firmware, the Eigen reference (test/ref/) and numpy
+$(BUILD)/bench_bin/bench_elm.o: test/bench/bench_elm.cpp test/ref/elm_ref.hpp test/c/elm_test_synth.h $(wildcard firmware/*.h)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS) -Itest/ref -Itest/c -c $< -o $@
+$(BUILD)/bench_bin/bench_elm: $(BUILD)/bench_bin/bench_elm.o $(BUILD)/test/ref/elm_ref.o $(BUILD)/libhyqfw.a
+	$(CXX) $^ -o $@ -lm
+
+# One run measures all three implementations; only elm.json lands in build/bench/.
+.PHONY: bench-elm
+bench-elm: $(BUILD)/bench_bin/bench_elm $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench
+	$(BUILD)/bench_bin/bench_elm > $(BUILD)/bench_bin/bench_elm_c.json
+	$(PY) test/bench/bench_elm_numpy.py $(BUILD)/bench_bin/bench_elm_c.json > $(BUILD)/bench/elm.json.tmp
+	@mv $(BUILD)/bench/elm.json.tmp $(BUILD)/bench/elm.json
+	@cat $(BUILD)/bench/elm.json
+BENCH_RUNS += bench-elm
+
+# ---- the bus: what the codec costs per trial, the bus-load budget
+.PHONY: bench-can
+bench-can: hyq_ctrl $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench
+	$(PY) test/bench/bench_can.py > $(BUILD)/bench/can.json
+	@cat $(BUILD)/bench/can.json
+BENCH_RUNS += bench-can
+
+# ---- the Cortex-M4F image (built by firmware/arm.mk): instructions per tick
+# on the emulated M4 (-icount shift=0: 1 ns per instruction, counted by the
+# image's SysTick), every tick of the recorded trial; then modelled cycles from an execution trace of a few ticks of each
+# kind (test/bench/arm/cycle_model.py).
+ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
+ARM_CYCLE_TICKS := 12
+bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
+           $(ARM_DIR)/trial_seq.bin
+	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
+	@set -e; for v in std fast fma; do for m in trial target; do \
+	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
+	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; done; done
+	@set -e; b=$(ARM_DIR)/bench; \
+	python3 test/bench/arm/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-train.bin train $(ARM_CYCLE_TICKS); \
+	python3 test/bench/arm/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-predict.bin predict $(ARM_CYCLE_TICKS); \
+	for v in std fast fma; do for k in train predict target; do \
+	    seq=$$b/seq-$$k.bin; extra=""; skip=1; [ $$k = train ] || skip=41; \
+	    [ $$k = target ] && seq=$$b/seq-predict.bin && extra=,arg=target; \
+	    $(ARM_QEMU_RUN) -d in_asm,exec,nochain -D $$b/trace.log \
+	      -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$$seq,arg=$$b/short.bin$$extra \
+	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; \
+	    python3 test/bench/arm/cycle_model.py $$b/trace.log --skip $$skip > $$b/cycles-$$v-$$k.json; rm -f $$b/trace.log; \
+	done; done
+	python3 test/bench/arm/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
+	@cat $(BUILD)/bench/firmware_arm.json
+.PHONY: bench-arm
+BENCH_RUNS += bench-arm
+
+# ---- the bus in real time over the vcan (the simulator paced at the control
+# rate of the wall clock): rate, jitter, round trip, deadline misses --
+# measured, not judged (tools/hil.sh with HIL_BENCH=1).
+.PHONY: bench-hil
+bench-hil: sim
+	@mkdir -p $(BUILD)/bench
+	HIL_BENCH=1 HIL_OUT=$(BUILD)/hil/bench tools/hil.sh
+	@cp $(BUILD)/hil/bench/hil_bench.json $(BUILD)/bench/hil.json
+BENCH_RUNS += bench-hil
