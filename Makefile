@@ -69,19 +69,27 @@ $(BUILD)/.test-deps-ok: tools/setup_deps.sh
 	@touch $@
 test-deps: $(BUILD)/.test-deps-ok
 
+# Then hyqtools.pth: it puts the project's Python package (tools/hyqtools, run
+# as `.venv/bin/python -m hyqtools.NAME`) and the LCM types generated from
+# hal/lcmtypes/ (build/gen/lcm/py) on the venv's path, so no tool or test
+# edits sys.path.
+VENV_PTH = printf '%s\n' "$(CURDIR)/tools" "$(CURDIR)/$(GEN)/lcm/py" \
+           > "$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/hyqtools.pth"
 $(VENV)/.ok: requirements.txt requirements-lock.txt tools/make_venv.sh | $(BUILD)/.deps-ok
 	@tools/make_venv.sh $(VENV)
+	@$(VENV_PTH)
 # Checked on every make (a fraction of a second): repairs a venv broken since.
 venv: | $(BUILD)/.deps-ok
 	@tools/make_venv.sh $(VENV)
+	@$(VENV_PTH)
 lock: | $(BUILD)/.deps-ok
 	@tools/make_venv.sh --lock
 	@tools/make_venv.sh $(VENV)
 
 # ---------------------------------------------------------------- generated code
-$(GEN)/hyq_robot_params.h: $(URDF) tools/gen_robot_params.py
+$(GEN)/hyq_robot_params.h: $(URDF) tools/hyqtools/gen_robot_params.py
 	@mkdir -p $(GEN)
-	python3 tools/gen_robot_params.py $(URDF) $@
+	python3 tools/hyqtools/gen_robot_params.py $(URDF) $@
 
 LCM_TYPES := $(wildcard hal/lcmtypes/*.lcm)
 $(GEN)/lcm/.ok: $(LCM_TYPES) $(BUILD)/.deps-ok
@@ -211,7 +219,7 @@ test: sim test-deps
 
 # Each benchmark writes one JSON object into build/bench/; they are merged.
 bench: sim $(BENCH_RUNS)
-	@python3 tools/merge_json.py $(BUILD)/bench.json $(BUILD)/bench/*.json
+	@python3 tools/hyqtools/merge_json.py $(BUILD)/bench.json $(BUILD)/bench/*.json
 
 # clean: what the build made; build/cache (pip's wheels, the VM's kernel and
 # initramfs) stays, so the next make sim / make hil need not download again.

@@ -3,7 +3,7 @@
 # run as two processes over a real SocketCAN vcan0 (directly when this kernel
 # has one, otherwise inside the project's QEMU VM: tools/vcan_vm.sh), every
 # frame is recorded with candump, the vcan pytest suite runs there too, and
-# tools/hil_check.py compares the trial with --hal=vbus and --hal=ode.
+# hyqtools.hil_check compares the trial with --hal=vbus and --hal=ode.
 # Env: HIL_DURATION (s of the target trot, default 20), HIL_OUT (build/hil/run),
 #      VCAN_LAB (VM cache, build/cache/vcan-vm: kept by make clean), HIL_TIMEOUT (s, default 2700: a hang guard; a loaded host slows the VM 5-10x),
 #      HIL_BENCH=1 (the simulator paced at 250 Hz of the wall clock: make bench-hil).
@@ -42,16 +42,16 @@ else
 fi
 if [ "${HIL_BENCH:-0}" = 1 ]; then
     [ $JRC = 0 ] || { echo "hil: the benchmark run failed (status $JRC)" >&2; exit 1; }
-    .venv/bin/python tools/hil_check.py "$OUT" --bench --json "$OUT/hil_bench.json"
+    .venv/bin/python -m hyqtools.hil_check "$OUT" --bench --json "$OUT/hil_bench.json"
     echo "hil: done in $(( $(date +%s) - t0 )) s (figures: $OUT/hil_bench.json)"
     exit 0
 fi
-# The verdict: tools/hil_check.py (capture loss of candump is told apart from
+# The verdict: hyqtools.hil_check (capture loss of candump is told apart from
 # bus errors there); can_inspect's table is the traffic report.
 HRC=0
-.venv/bin/python tools/hil_check.py "$OUT" --json "$OUT/hil.json" || HRC=$?
+.venv/bin/python -m hyqtools.hil_check "$OUT" --json "$OUT/hil.json" || HRC=$?
 if [ -f "$OUT/candump.log" ]; then
-    .venv/bin/python tools/can_inspect.py "$OUT/candump.log" --json "$OUT/can_inspect.json" > "$OUT/can_inspect.txt" || true
+    .venv/bin/python -m hyqtools.can_inspect "$OUT/candump.log" --json "$OUT/can_inspect.json" > "$OUT/can_inspect.txt" || true
     head -2 "$OUT/can_inspect.txt"
 fi
 echo "hil: done in $(( $(date +%s) - t0 )) s (report: $OUT/hil.json, traffic: $OUT/can_inspect.txt)"

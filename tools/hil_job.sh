@@ -11,7 +11,7 @@
 # (a marker frame came back) before the trial starts and to have written every
 # frame (the end marker came back) before it stops; the timeouts are liveness
 # limits of minutes.  candump's own count of dropped frames (-d) lands in the
-# log as DROPCOUNT lines, which tools/can_inspect.py reads.
+# log as DROPCOUNT lines, which hyqtools.can_inspect reads.
 set -u
 OUT=${HIL_OUT:-build/hil}
 IFACE=${HIL_IFACE:-vcan0}
@@ -50,7 +50,7 @@ say "trial: hyq_sim + hyq_ctrl over $IFACE ($ARGS; ${HIL_ESTIMATE:-a few minutes
 timeout "$TMO" ./hyq_sim --bus=can:"$IFACE" $SIM_ARGS --stats="$OUT/sim_stats.json" 2> "$SCR/hil-sim.$$.err" &
 SIM=$!
 # The controller starts once the simulator listens, so the simulator reads
-# every frame the controller sends (tools/hil_check.py counts on it).
+# every frame the controller sends (hyqtools.hil_check counts on it).
 i=0
 until grep -q "waiting for the controller" "$SCR/hil-sim.$$.err" 2>/dev/null; do
   i=$((i + 1)); kill -0 $SIM 2>/dev/null && [ $i -lt 1200 ] || { say "hyq_sim did not come up"; RC=1; break; }

@@ -8,9 +8,10 @@ Usage: gen_can_doc.py [--check] [docs/can_protocol.md]
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import can_inspect  # noqa: E402
+from hyqtools import can_inspect
+from hyqtools.paths import REPO_ROOT
+
+ROOT = str(REPO_ROOT)
 
 BEGIN, END = "<!-- dbc-tables:begin -->", "<!-- dbc-tables:end -->"
 

@@ -22,7 +22,7 @@ bench-trial: hyq_ctrl $(VENV)/.ok
 	./hyq_ctrl --hal=ode --mode=target --duration=180 --seed=1 --out=$(BUILD)/bench/target --no-plots --quiet
 	./hyq_ctrl --hal=ode --seed=1 --out=$(BUILD)/bench/trial --no-plots --quiet
 	rm -rf $(BUILD)/bench/campaign
-	$(PY) tools/campaign.py --stance=pse,rse --seeds=1-2 --jobs=2 --no-plots --out=$(BUILD)/bench/campaign > /dev/null
+	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-2 --jobs=2 --no-plots --out=$(BUILD)/bench/campaign > /dev/null
 	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign > $(BUILD)/bench/trial.json
 	@cat $(BUILD)/bench/trial.json
 BENCH_RUNS += bench-ctrl bench-trial

@@ -10,9 +10,10 @@ import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import can_inspect  # noqa: E402
+from hyqtools import can_inspect
+from hyqtools.paths import REPO_ROOT
+
+ROOT = str(REPO_ROOT)
 
 
 def wall(hal, out):

@@ -16,9 +16,7 @@ import pytest
 from cantools.autosar.end_to_end import compute_profile2_crc
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools"))
-import can_inspect  # noqa: E402
-import hyq_log      # noqa: E402
+from hyqtools import can_inspect, hyq_log
 
 CTRL, SIM = REPO / "hyq_ctrl", REPO / "hyq_sim"
 DBC = REPO / "hal" / "can" / "hyq.dbc"
@@ -139,7 +137,7 @@ def write_log(path, rows):
 
 
 def test_can_inspect_clean_log_has_no_errors(vbus_trial, tmp_path):
-    p = run(REPO / ".venv" / "bin" / "python", "tools/can_inspect.py", str(vbus_trial / "frames.log"), "--check",
+    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(vbus_trial / "frames.log"), "--check",
             "--json", str(tmp_path / "r.json"))
     r = json.loads((tmp_path / "r.json").read_text())
     assert r["errors"] == 0 and r["syncs"] == 1000
@@ -161,7 +159,7 @@ def test_can_inspect_finds_each_kind_of_error(vbus_trial, tmp_path):
     rows[100] = (t, a, d + b"\x00") if len(d) < 8 else (t, a, d[:-1])  # wrong length
     bad = tmp_path / "bad.log"
     write_log(bad, rows)
-    p = run(REPO / ".venv" / "bin" / "python", "tools/can_inspect.py", str(bad), "--check", "--json",
+    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(bad), "--check", "--json",
             str(tmp_path / "r.json"), check=False)
     assert p.returncode == 1
     r = json.loads((tmp_path / "r.json").read_text())
@@ -178,12 +176,12 @@ def test_can_inspect_reads_asc_and_blf_and_plots(vbus_trial, tmp_path):
         with can.Logger(str(path)) as lg:
             for m in msgs:
                 lg.on_message_received(m)
-        p = run(REPO / ".venv" / "bin" / "python", "tools/can_inspect.py", str(path), "--json",
+        p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--json",
                 str(tmp_path / "r.json"), "--plot", "ENC_POS_LF.PosHFE", "--plot-out", str(tmp_path / "p.png"))
         r = json.loads((tmp_path / "r.json").read_text())
         assert r["frames"] == 3000 and r["crc_errors"] == 0 and not r["unknown_ids"], suffix
         assert (tmp_path / "p.png").stat().st_size > 1000
-    p = run(REPO / ".venv" / "bin" / "python", "tools/can_inspect.py", str(path), "--plot", "NOPE.X", check=False)
+    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--plot", "NOPE.X", check=False)
     assert p.returncode == 2 and "NOPE.X" in p.stderr
 
 

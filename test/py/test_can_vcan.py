@@ -21,7 +21,6 @@ pytestmark = pytest.mark.skipif(os.environ.get("VCAN_IN_VM") != "1",
                                 reason="needs a real vcan: run `make hil` (sets VCAN_IN_VM=1)")
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools"))
 CTRL, SIM = REPO / "hyq_ctrl", REPO / "hyq_sim"
 IFACE = "vcan1"
 
@@ -53,7 +52,7 @@ def ctrl(tmp_path, name, hal_args="", *args, timeout=LIVENESS):
 
 
 def ticks(trial_dir):
-    import hyq_log
+    from hyqtools import hyq_log
     ev, _, _ = hyq_log.iter_events(str(Path(trial_dir) / "trial.lcmlog"))
     return [d for ch, d in ev if ch == "HYQ_TICK"]
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-CAMPAIGN = [sys.executable, str(REPO / "tools" / "campaign.py")]
+CAMPAIGN = [sys.executable, "-m", "hyqtools.campaign"]
 
 
 def campaign(out, *args):

@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools"))
-import hyq_log  # noqa: E402
+from hyqtools import hyq_log
 
 CTRL = REPO / "hyq_ctrl"
 

@@ -11,10 +11,9 @@ import tools_synth
 from tools_synth import REPO
 
 tools_synth.ensure_lcm_types()
-sys.path.insert(0, str(REPO / "tools"))
-import campaign  # noqa: E402
+from hyqtools import campaign
 
-CLI = [sys.executable, str(REPO / "tools" / "campaign.py")]
+CLI = [sys.executable, "-m", "hyqtools.campaign"]
 SHORT = ["--", "--train=2", "--closing=1", "--test=2"]
 
 

@@ -12,7 +12,7 @@ import tools_synth
 from tools_synth import REPO, hyq_log
 
 tools_synth.ensure_lcm_types()
-CLI = [sys.executable, str(REPO / "tools" / "hyq_log.py")]
+CLI = [sys.executable, "-m", "hyqtools.hyq_log"]
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ import tools_synth
 from tools_synth import REPO
 
 tools_synth.ensure_lcm_types()
-CLI = [sys.executable, str(REPO / "tools" / "plot_trial.py")]
+CLI = [sys.executable, "-m", "hyqtools.plot_trial"]
 
 
 def _nonblank(png):

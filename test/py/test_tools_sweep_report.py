@@ -1,11 +1,11 @@
-"""tools/sweep_report.py on synthetic campaign results."""
+"""hyqtools.sweep_report on synthetic campaign results."""
 import csv
 import subprocess
 import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-TOOL = [sys.executable, str(REPO / "tools" / "sweep_report.py")]
+TOOL = [sys.executable, "-m", "hyqtools.sweep_report"]
 COLS = ["stance", "seed", "speed", "delay_ticks", "status", "fell", "fall_time_s", "nrmse_test",
         "test_freq_hz", "phase_drift_rad", "returncode", "wall_s", "dir"]
 

@@ -14,9 +14,7 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "tools"))
-import hyq_log  # noqa: E402
-import hyq_metrics  # noqa: E402
+from hyqtools import hyq_log, hyq_metrics  # noqa: F401  (the tests import them from here)
 
 LEG_PHASE = np.array([0.0, 0.5, 0.5, 0.0])        # LF, RF, LH, RH: diagonal pairs together
 HFE0 = np.array([0.75, 0.75, -0.75, -0.75])
@@ -125,9 +123,10 @@ def synth_trial(out_dir, mode="trial", stance="pse", seed=1, speed=0.0, fs=250.0
 
 FAKE_CTRL = r'''#!{python}
 """Fake hyq_ctrl for the campaign tests: same options, synthetic trial, scripted failures."""
-import argparse, json, os, sys, time
-sys.path.insert(0, {testdir!r})
-import tools_synth
+import argparse, importlib.util, json, os, sys, time
+_spec = importlib.util.spec_from_file_location("tools_synth", {synth!r})
+tools_synth = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(tools_synth)
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--hal", required=True)
@@ -170,7 +169,7 @@ CRASH_SEED, HANG_SEED = 13, 77
 
 def write_fake_ctrl(path):
     path = Path(path)
-    path.write_text(FAKE_CTRL.format(python=sys.executable, testdir=str(Path(__file__).resolve().parent),
+    path.write_text(FAKE_CTRL.format(python=sys.executable, synth=str(Path(__file__).resolve()),
                                      crash_seed=CRASH_SEED, hang_seed=HANG_SEED))
     path.chmod(0o755)
     return path

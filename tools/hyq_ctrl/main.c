@@ -445,10 +445,10 @@ int main(int argc, char **argv)
                 m.fell ? "FELL" : "did not fall", o.out_dir);
     if (!o.no_plots && !g_stop_signal) {
         char plot_cmd[3 * PATH_MAX];
-        snprintf(plot_cmd, sizeof(plot_cmd), "'%s/.venv/bin/python' '%s/tools/plot_trial.py' '%s'%s", root, root,
+        snprintf(plot_cmd, sizeof(plot_cmd), "'%s/.venv/bin/python' -m hyqtools.plot_trial '%s'%s", root,
                  o.out_dir, o.quiet ? " >/dev/null" : "");
         if (system(plot_cmd) != 0)
-            fprintf(stderr, "hyq_ctrl: the figures could not be drawn (run: tools/plot_trial.py %s)\n", o.out_dir);
+            fprintf(stderr, "hyq_ctrl: the figures could not be drawn (run: .venv/bin/python -m hyqtools.plot_trial %s)\n", o.out_dir);
     }
     if (hal_error) {
         fprintf(stderr, "hyq_ctrl: HAL error: %s\n", strerror(-hal_error));

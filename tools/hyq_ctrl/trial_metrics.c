@@ -151,7 +151,7 @@ double metrics_phase_drift_rad(const trial_metrics_t *m)
     if (m->windows < 2)
         return NAN;
     /* Change of (predicted - target) phase from the first to the last gait
-     * period; negative: the prediction falls behind the target (tools/hyq_metrics.py
+     * period; negative: the prediction falls behind the target (hyqtools.hyq_metrics
      * uses the same convention). */
     return 0.5 * ((m->phase_last[0] - m->phase_first[0]) + (m->phase_last[1] - m->phase_first[1]));
 }

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Figures of robustness sweeps: per arm (PSE green, RSE red), against a swept variable.
 
-  tools/sweep_report.py --out=FIG.png [--x=delay_ticks|speed] [--label=NAME=DIR ...] DIR [DIR ...]
+  .venv/bin/python -m hyqtools.sweep_report --out=FIG.png [--x=delay_ticks|speed] [--label=NAME=DIR ...] DIR [DIR ...]
 
-Each DIR is a campaign (tools/campaign.py) with results.csv. Panels: the share of trials that
+Each DIR is a campaign (hyqtools.campaign) with results.csv. Panels: the share of trials that
 held the gait (Wilson 95 % interval), the test-phase NRMSE, the test-phase trot frequency and the
 phase drift of the predicted front-foot heights (median and interquartile range over seeds).
 Several DIRs with different --x values are pooled, e.g. push sweeps that differ by force only:
@@ -20,8 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from campaign import wilson  # noqa: E402
+from hyqtools.campaign import wilson  # noqa: E402
 
 COLORS = {"pse": "tab:green", "rse": "tab:red"}
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """can_inspect - traffic inspection of the HyQ bus with the DBC.
 
-    tools/can_inspect.py build/hil/candump.log            # a log: candump -l/-L .log, .asc, .blf, ...
-    tools/can_inspect.py --iface vcan0 --seconds 10       # live (python-can socketcan)
-    tools/can_inspect.py LOG --plot ENC_POS_LF.PosHFE LOADCELLS.GrfLF --plot-out f.png
-    tools/can_inspect.py LOG --check --json report.json   # exit 1 on any error
-    tools/can_inspect.py --budget                         # the DBC's bus-load budget
+    .venv/bin/python -m hyqtools.can_inspect build/hil/candump.log            # a log: candump -l/-L .log, .asc, .blf, ...
+    .venv/bin/python -m hyqtools.can_inspect --iface vcan0 --seconds 10       # live (python-can socketcan)
+    .venv/bin/python -m hyqtools.can_inspect LOG --plot ENC_POS_LF.PosHFE LOADCELLS.GrfLF --plot-out f.png
+    .venv/bin/python -m hyqtools.can_inspect LOG --check --json report.json   # exit 1 on any error
+    .venv/bin/python -m hyqtools.can_inspect --budget                         # the DBC's bus-load budget
 
 Decodes every frame with hal/can/hyq.dbc (cantools), checks the E2E CRC and
 rolling counter of each message (docs/can_protocol.md), and prints per-message
@@ -18,8 +18,9 @@ import json
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DBC = os.path.join(ROOT, "hal", "can", "hyq.dbc")
+from hyqtools.paths import DBC as _DBC_PATH
+
+DBC = str(_DBC_PATH)
 TICK_HZ = 250.0
 
 # ---------------------------------------------------------------- E2E (profile 2)

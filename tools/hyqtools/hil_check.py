@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """hil_check - the verdict of a hardware-in-the-loop run (tools/hil.sh).
 
-    tools/hil_check.py RUN_DIR [--json OUT]
+    .venv/bin/python -m hyqtools.hil_check RUN_DIR [--json OUT]
 
 RUN_DIR holds the two-process trial over vcan (ctrl/, candump.log,
 ctrl_stats.json, sim_stats.json) and the same trial on the host with
 --hal=vbus (vbus/, vbus.log) and --hal=ode (ode/).  Checks:
   1. candump.log decodes fully with the DBC: every CRC good, no unknown id, no
-     wrong length (tools/can_inspect.py), and every counter in sequence -- or,
+     wrong length (hyqtools.can_inspect), and every counter in sequence -- or,
      if candump missed frames, that was capture loss and not the bus: candump
      is only a listener, its socket can overflow while the VM stalls.  The
      nodes' own counters tell: the frames both sent minus the frames candump
@@ -36,9 +36,7 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import can_inspect  # noqa: E402
-import hyq_log      # noqa: E402
+from hyqtools import can_inspect, hyq_log
 
 
 def frames_from_first_sync(path):

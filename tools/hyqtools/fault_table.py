@@ -6,7 +6,7 @@ drives; drop and dup act on the whole trial. Each row is one real trial of ./hyq
 --bus: the bus faults over --hal=vbus instead (frame level: corrupt, drop, dup, busoff,
 kill-sim), with what the world side reported (hal_health: valve watchdog, bus faults).
 
-  tools/fault_table.py --out=DIR [--jobs=N] [--hal=ode | --bus] [-- EXTRA-HYQ_CTRL-OPTIONS]
+  .venv/bin/python -m hyqtools.fault_table --out=DIR [--jobs=N] [--hal=ode | --bus] [-- EXTRA-HYQ_CTRL-OPTIONS]
 """
 import argparse
 import concurrent.futures as cf
@@ -16,7 +16,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from hyqtools.paths import REPO_ROOT as REPO
+
 FAULTS = [
     None,
     "delay:5:165:1", "delay:15:165:1",

@@ -29,8 +29,8 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-TOOLS = Path(__file__).resolve().parent
-REPO_ROOT = TOOLS.parent
+from hyqtools.paths import REPO_ROOT
+
 STANCES = ("pse", "rse")
 ARM_COLORS = {"pse": "tab:green", "rse": "tab:red"}
 ARM_STYLES = {"pse": "-.", "rse": "-"}
@@ -352,9 +352,8 @@ def plot_nrmse_all(path, rows, progress=True):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
-    sys.path.insert(0, str(TOOLS))
-    import hyq_log
-    from hyq_progress import Progress
+    from hyqtools import hyq_log
+    from hyqtools.hyq_progress import Progress
     fig, ax = plt.subplots(figsize=(10, 4.5))
     phases, dist, drawn = None, None, set()
     have = [r for r in rows if os.path.isfile(os.path.join(r["dir"], hyq_log.LOG_NAME))]
@@ -500,8 +499,7 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
-    sys.path.insert(0, str(TOOLS))
-    from hyq_progress import Progress
+    from hyqtools.hyq_progress import Progress
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)

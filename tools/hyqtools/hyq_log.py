@@ -15,6 +15,7 @@ Exit status: 0 ok, 2 bad input (missing file, not a HyQ log, bad option).
 """
 import argparse
 import csv
+import importlib
 import json
 import os
 import re
@@ -25,9 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-LCM_PY_DIR = REPO_ROOT / "build" / "gen" / "lcm" / "py"
-TICK_LCM = REPO_ROOT / "hal" / "lcmtypes" / "hyq_tick_t.lcm"
+from hyqtools.paths import BUILD_DIR, LCM_TYPES_DIR, REPO_ROOT  # noqa: F401  (REPO_ROOT: for the tools)
+
+# Where make generates the Python LCM package `hyq` from hal/lcmtypes/; the venv
+# finds it through the hyq_lcm.pth that `make venv` writes.
+LCM_PY_DIR = BUILD_DIR / "gen" / "lcm" / "py"
+TICK_LCM = LCM_TYPES_DIR / "hyq_tick_t.lcm"
 LOG_NAME = "trial.lcmlog"
 SUMMARY_NAME = "summary.json"
 CH_TRIAL, CH_TICK, CH_SUMMARY = "HYQ_TRIAL", "HYQ_TICK", "HYQ_SUMMARY"
@@ -51,11 +55,15 @@ class LogError(Exception):
 
 def lcm_types():
     """The generated Python LCM package `hyq` (build/gen/lcm/py, from `make build/gen/lcm/.ok`)."""
-    if not (LCM_PY_DIR / "hyq" / "__init__.py").exists():
-        raise LogError("generated LCM types missing in %s: run `make build/gen/lcm/.ok`" % LCM_PY_DIR)
-    if str(LCM_PY_DIR) not in sys.path:
-        sys.path.insert(0, str(LCM_PY_DIR))
-    import hyq  # noqa: E402  (path set just above)
+    try:
+        import hyq
+    except ImportError:
+        importlib.invalidate_caches()   # generated after this process started (tests do that)
+        try:
+            import hyq
+        except ImportError:
+            raise LogError("generated LCM types not importable from %s: run `make sim` (it generates them "
+                           "and points the venv at them)" % LCM_PY_DIR)
     return hyq
 
 
@@ -369,7 +377,6 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if not args.csv and not args.info:
         ap.error("nothing to do: give --info and/or --csv OUT")
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     try:
         log = load_trial(args.log, progress=_progress_cb(sys.stderr.isatty()))
     except LogError as e:

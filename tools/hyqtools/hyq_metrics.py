@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import hyq_log  # noqa: E402
+from hyqtools import hyq_log
 
 URDF = hyq_log.REPO_ROOT / "sim_bridge" / "model" / "hyq.urdf"
 FALL_Z_MIN = 0.35       # [m] trunk height below which the robot has fallen (original code)

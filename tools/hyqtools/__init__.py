@@ -1,0 +1,17 @@
+"""hyqtools: the host-side Python tools of the HyQ reflex-locomotion controller.
+
+`make venv` puts this package on the project venv's path (hyqtools.pth); run a
+tool as `.venv/bin/python -m hyqtools.NAME` (each tool with a command line has
+a main(argv=None) returning its exit status).  Modules:
+
+  hyq_log       read a trial log (LCM event log) into numpy; CSV export
+  hyq_metrics   gait, phase-drift and fall metrics from a log
+  plot_trial    the figures of one trial
+  campaign      run grids of trials in parallel, tables and figures
+  sweep_report  figures of a sweep campaign
+  fault_table   one trial per fault kind, the table of docs/faults.md
+  can_inspect   decode and check CAN traffic against hal/can/hyq.dbc
+  hil_check     checks of a hardware-in-the-loop run (make hil)
+  hyq_progress  the progress line the tools print on a terminal
+  paths         where the repository's files are
+"""
