@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "hyq_robot_params.h"
+#include "hyq_timing.h"
 
 static const float JOINT_EFFORT[HYQ_NUM_JOINTS] = HYQ_JOINT_EFFORT_INIT;
 static const float JOINT_LOWER[HYQ_NUM_JOINTS] = HYQ_JOINT_LOWER_INIT;
@@ -41,16 +42,16 @@ void hyq_ctrl_config_default(hyq_ctrl_config_t *c)
     memset(c, 0, sizeof(*c));
     c->mode = CTRL_MODE_TRIAL;
     c->stance = CTRL_STANCE_PSE;
-    c->dt = 0.004f;
-    c->schedule.train_ticks = 120u * 250u;
-    c->schedule.closing_ticks = 30u * 250u;
-    c->schedule.test_ticks = 30u * 250u;
-    c->schedule.warmup_ticks = 250u;      /* the original code ran the network from t > 1 s */
-    c->schedule.block = 10u;              /* 40 ms alternation blocks, as the authors' code */
-    /* Disturbance: from 159 s for 1 s, 10 ticks (40 ms); docs/experiment.md says why. */
-    c->delay_start_tick = 159u * 250u;
-    c->delay_len_ticks = 250u;
-    c->delay_ticks = 10u;
+    c->dt = HYQ_TICK_S_F;
+    /* The paper's schedule and disturbance, in ticks (hyq_timing.h). */
+    c->schedule.train_ticks = HYQ_S_TO_TICKS(HYQ_TRAIN_S);
+    c->schedule.closing_ticks = HYQ_S_TO_TICKS(HYQ_CLOSING_S);
+    c->schedule.test_ticks = HYQ_S_TO_TICKS(HYQ_TEST_S);
+    c->schedule.warmup_ticks = HYQ_S_TO_TICKS(HYQ_WARMUP_S);
+    c->schedule.block = HYQ_CLOSING_BLOCK_TICKS;
+    c->delay_start_tick = HYQ_S_TO_TICKS(HYQ_DELAY_AT_S);
+    c->delay_len_ticks = HYQ_S_TO_TICKS(HYQ_DELAY_FOR_S);
+    c->delay_ticks = HYQ_DELAY_TICKS;
     trot_params_default(&c->trot);
     impedance_params_default(&c->imp);
     trunk_params_default(&c->trunk);

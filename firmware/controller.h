@@ -1,6 +1,7 @@
 /*
  * controller.h - the whole controller of the paper's Fig. 1 as one state
- * struct and one step function called once per 250 Hz control tick.
+ * struct and one step function called once per control tick (HYQ_TICK_HZ,
+ * hyq_timing.h).
  *
  *   E  stance estimator  PSE (trot-generator clock) or RSE (network output)
  *   D  trunk controller  tau_s from the stance flags and the trunk state
@@ -77,7 +78,7 @@ typedef struct {
     hyq_ctrl_telemetry_t tel;
 } hyq_ctrl_t;
 
-/* Defaults: the paper's trial (120 s / 30 s / 30 s, PSE, delay at 160 s). */
+/* Defaults: the paper's trial (schedule and disturbance of hyq_timing.h), PSE. */
 void hyq_ctrl_config_default(hyq_ctrl_config_t *c);
 /* 0, or a negative errno for an inconsistent configuration. */
 int  hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg);

@@ -6,7 +6,7 @@
  * and memory: docs/network.md.
  *
  * Fixed memory: elm_t holds everything in fixed-size arrays (no pointers);
- * sizeof(elm_t) is the whole footprint.  One elm_step per 250 Hz tick.
+ * sizeof(elm_t) is the whole footprint.  One elm_step per control tick.
  */
 #ifndef HYQ_ELM_H
 #define HYQ_ELM_H

@@ -4,13 +4,14 @@
 #include <string.h>
 
 #include "hyq_robot_params.h"
+#include "hyq_timing.h"
 
 static const float JOINT_LOWER[HYQ_NUM_JOINTS] = HYQ_JOINT_LOWER_INIT;
 static const float JOINT_UPPER[HYQ_NUM_JOINTS] = HYQ_JOINT_UPPER_INIT;
 
 void safety_params_default(safety_params_t *p)
 {
-    p->stale_limit_ticks = 5u;   /* 20 ms at 250 Hz, the ODRI master board's limit */
+    p->stale_limit_ticks = HYQ_MS_TO_TICKS(20);  /* the ODRI master board's limit */
     p->joint_margin = 0.1f;      /* ~6 deg: the stops are hydraulic, a small overshoot is normal */
     p->fall_min_height = 0.35f;  /* the original code's fall criterion */
     p->fall_max_tilt = 0.8f;

@@ -24,7 +24,7 @@ typedef struct {
     const char *urdf_path;        /* robot model */
     uint64_t seed;                /* sensor noise and initial-state perturbation */
     double physics_dt;            /* s, default 0.001 */
-    int    substeps;              /* physics steps per control tick, default 4 (250 Hz) */
+    int    substeps;              /* physics steps per control tick (HYQ_TICK_S / physics_dt) */
     double treadmill_speed;       /* belt speed [m/s]; 0 = trotting in place */
     double grf_noise_std;         /* N */
     double encoder_noise_std;     /* rad */

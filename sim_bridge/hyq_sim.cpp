@@ -10,6 +10,7 @@
  * out around every step so that several instances in one thread stay
  * independent and deterministic).
  */
+#include "hyq_timing.h"
 #include "standing_pose.h"
 #include "hyq_sim.h"
 #include "sim_actuator.hpp"
@@ -369,10 +370,10 @@ void hyq_sim_config_default(hyq_sim_config_t *cfg)
     std::memset(cfg, 0, sizeof *cfg);
     cfg->seed = 1;
     cfg->physics_dt = 0.001;
-    cfg->substeps = 4;
+    cfg->substeps = (int)std::lround(HYQ_TICK_S / cfg->physics_dt);   /* one control tick */
     cfg->torque_bandwidth_hz = 40.0;
     cfg->velocity_limits = 1;
-    cfg->valve_watchdog_ticks = 5;   /* 20 ms at 250 Hz */
+    cfg->valve_watchdog_ticks = HYQ_MS_TO_TICKS(20);
     cfg->valve_safe_kd = 5.0;
 }
 

@@ -67,7 +67,7 @@ void hyq_sim_set_trunk_force(hyq_sim_t *sim, const double f_world[3]);
 double hyq_sim_total_mass(const hyq_sim_t *sim);
 
 /* ---- additions (sim_bridge helper): defaults, test rigs, ground truth ---- */
-/* Fills the defaults: dt 0.001 s, 4 substeps (250 Hz), 40 Hz torque loop,
+/* Fills the defaults: dt 0.001 s, substeps for one control tick, 40 Hz torque loop,
  * velocity limits on, no noise, no perturbation, no treadmill, seed 1;
  * urdf_path NULL (the caller sets it). */
 void hyq_sim_config_default(hyq_sim_config_t *cfg);

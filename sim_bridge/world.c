@@ -5,10 +5,12 @@
  */
 #include "hal.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "hyq_sim.h"
+#include "hyq_timing.h"
 
 void hal_world_options_default(hal_world_options_t *o)
 {
@@ -16,14 +18,14 @@ void hal_world_options_default(hal_world_options_t *o)
     o->urdf_path = "sim_bridge/model/hyq.urdf";
     o->seed = 1;
     o->physics_dt = 0.001;
-    o->substeps = 4;
+    o->substeps = (int)lround(HYQ_TICK_S / o->physics_dt);  /* one control tick */
     o->treadmill_speed = 0.0;
     o->grf_noise_std = 5.0;      /* N: load-cell noise, a few % of a stance force */
     o->encoder_noise_std = 0.0;  /* 80 000 cpr encoders: negligible */
     o->torque_bandwidth_hz = 40.0;
     o->velocity_limits = 1;
     o->init_perturb = 0.01;      /* rad */
-    o->valve_watchdog_ticks = 5; /* 20 ms, as the controller's own sensor watchdog */
+    o->valve_watchdog_ticks = HYQ_MS_TO_TICKS(20); /* as the controller's own sensor watchdog */
     o->valve_safe_kd = 5.0;
 }
 

@@ -71,7 +71,7 @@ BENCH_RUNS += bench-can
 ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
 ARM_CYCLE_TICKS := 12
 bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
-           $(ARM_DIR)/trial_seq.bin
+           $(ARM_DIR)/trial_seq.bin $(VENV)/.pth-ok
 	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
 	@set -e; for v in std fast fma; do for m in trial target; do \
 	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
@@ -87,7 +87,7 @@ bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DI
 	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; \
 	    python3 test/bench/arm/cycle_model.py $$b/trace.log --skip $$skip > $$b/cycles-$$v-$$k.json; rm -f $$b/trace.log; \
 	done; done
-	python3 test/bench/arm/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
+	$(PY) test/bench/arm/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
 	@cat $(BUILD)/bench/firmware_arm.json
 .PHONY: bench-arm
 BENCH_RUNS += bench-arm

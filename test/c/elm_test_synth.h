@@ -12,8 +12,10 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "hyq_timing.h"
+
 #define SYNTH_PI       3.14159265358979323846
-#define SYNTH_TICK_HZ  250.0
+#define SYNTH_TICK_HZ  ((double)HYQ_TICK_HZ)
 #define SYNTH_GAIT_HZ  1.6
 #define SYNTH_DUTY     0.6
 #define SYNTH_PEAK_N   400.0

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <cmocka.h>
 
+#include "hyq_timing.h"
 #include "leg_kinematics.h"
 #include "stance.h"
 #include "trot_gen.h"
@@ -159,7 +160,7 @@ static void test_rse_on_generator_references_follows_pse(void **state)
     static uint8_t pse[N], rse_flags[N];
     trot_gen_t g;
     trot_output_t o;
-    trot_gen_init(&g, &g_trot, 0.004f);
+    trot_gen_init(&g, &g_trot, HYQ_TICK_S_F);
     rse_params_t p;
     rse_params_default(&p, g_trot.origin_z);
     rse_t r;

@@ -11,11 +11,12 @@
 #include <math.h>
 #include <cmocka.h>
 
+#include "hyq_timing.h"
 #include "leg_kinematics.h"
 #include "standing_pose.h"
 #include "trot_gen.h"
 
-#define DT 0.004f                 /* 250 Hz, the paper's control rate */
+#define DT HYQ_TICK_S_F            /* the paper's control rate */
 
 /* Steps the generator past its start ramp so the gait has full amplitude. */
 static void skip_ramp(trot_gen_t *g, trot_output_t *o)
@@ -275,7 +276,7 @@ static void test_clock_after_ten_hours(void **state)
     trot_params_default(&p);
     trot_gen_t g;
     trot_gen_init(&g, &p, DT);
-    const uint32_t n = 10u * 3600u * 250u;    /* 10 h at 250 Hz */
+    const uint32_t n = HYQ_S_TO_TICKS(10u * 3600u);    /* 10 h */
     for (uint32_t k = 0; k < n; ++k) trot_gen_advance(&g);
     /* Reference in double from the same float32 increment. */
     const double inc = (double)(p.freq_hz * DT);

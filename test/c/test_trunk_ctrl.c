@@ -12,12 +12,13 @@
 #include <cmocka.h>
 
 #include "hyq_robot_params.h"
+#include "hyq_timing.h"
 #include "leg_kinematics.h"
 #include "linalg_small.h"
 #include "standing_pose.h"
 #include "trunk_ctrl.h"
 
-#define DT 0.004f
+#define DT HYQ_TICK_S_F
 
 static const uint8_t ALL4[HYQ_NUM_LEGS] = { 1, 1, 1, 1 };
 static const uint8_t DIAG_A[HYQ_NUM_LEGS] = { 1, 0, 0, 1 };   /* LF + RH */

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from hyqtools import firmware_params
+
 pytestmark = pytest.mark.skipif(os.environ.get("VCAN_IN_VM") != "1",
                                 reason="needs a real vcan: run `make hil` (sets VCAN_IN_VM=1)")
 
@@ -97,7 +99,7 @@ def test_simulator_killed_mid_trial_is_reported(tmp_path):
     assert p.returncode == 1 and "simulator lost" in p.stderr and "SIM_LOST" in p.stderr
     s = json.loads((tmp_path / "c.json").read_text())
     # SIM_LOST after 25 silent ticks (hal/hal_can.c BUS_LOST_TICKS), each counted as a time-out
-    assert s["ticks_silent"] == 25 and s["timeouts"] >= 25 and 0 < s["ticks"] < 120 * 250
+    assert s["ticks_silent"] == 25 and s["timeouts"] >= 25 and 0 < s["ticks"] < 120 * int(firmware_params.TICK_HZ)
 
 
 def test_simulator_side_faults_corrupt_and_kill_sim(tmp_path):

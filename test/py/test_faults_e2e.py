@@ -5,9 +5,11 @@ from pathlib import Path
 
 import pytest
 
+from hyqtools import firmware_params
+
 REPO = Path(__file__).resolve().parents[2]
 CTRL = REPO / "hyq_ctrl"
-TICK = 0.004
+TICK = firmware_params.TICK_S
 STALE_LIMIT = 5          # firmware/safety.c default
 
 

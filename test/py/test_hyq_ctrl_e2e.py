@@ -9,6 +9,9 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 from hyqtools import hyq_log
+from hyqtools.firmware_params import TICK_HZ
+
+HZ = int(TICK_HZ)
 
 CTRL = REPO / "hyq_ctrl"
 
@@ -70,7 +73,7 @@ def test_same_seed_same_trial_bit_for_bit(tmp_path):
     c, _ = trial(tmp_path, "c", "--seed=8", *args)
     ticks = lambda d: [data for ch, data in hyq_log.iter_events(d / "trial.lcmlog")[0] if ch == "HYQ_TICK"]
     ta, tb, tc = ticks(a), ticks(b), ticks(c)
-    assert len(ta) == 8 * 250
+    assert len(ta) == 8 * HZ
     assert ta == tb
     assert ta != tc
 
@@ -82,7 +85,7 @@ def test_summary_has_the_documented_keys(tmp_path):
                 "faults", "safe_mode", "tick_time_mean_us", "tick_time_max_us", "deadline_overruns"):
         assert key in s
     assert s["hal"] == "ode" and s["mode"] == "trial" and s["stance"] == "pse"
-    assert s["ticks"] == 4 * 250 and s["phases"]["closing"] == [2, 3]
+    assert s["ticks"] == 4 * HZ and s["phases"]["closing"] == [2, 3]
     # timing figures are reported, not judged here (make bench does that)
     assert s["realtime_factor"] > 0 and 0 < s["tick_time_mean_us"] <= s["tick_time_max_us"]
     assert isinstance(s["deadline_overruns"], int)
@@ -160,6 +163,6 @@ def test_signal_ends_the_trial_cleanly(tmp_path, sig):
     p.send_signal(getattr(signal, sig))
     assert p.wait(timeout=60) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["interrupted"] is True and 0 < s["ticks"] < 600 * 250
+    assert s["interrupted"] is True and 0 < s["ticks"] < 600 * HZ
     log = hyq_log.read_log(out / "trial.lcmlog")
     assert log.complete and log.n_ticks == s["ticks"]

@@ -8,7 +8,7 @@ import tools_synth
 from tools_synth import hyq_log, hyq_metrics as hm
 
 tools_synth.ensure_lcm_types()
-FS = 250.0
+FS = hyq_log.TICK_HZ
 
 
 @pytest.mark.parametrize("f", [1.6, 1.43, 1.72, 2.0])

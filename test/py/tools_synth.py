@@ -41,7 +41,7 @@ def _joints(s, duty):
     return q, ~swing
 
 
-def synth_trial(out_dir, mode="trial", stance="pse", seed=1, speed=0.0, fs=250.0, t_train=6.0,
+def synth_trial(out_dir, mode="trial", stance="pse", seed=1, speed=0.0, fs=hyq_log.TICK_HZ, t_train=6.0,
                 t_closing=3.0, t_test=6.0, freq=1.6, duty=0.6, test_freq_ratio=1.0, noise=0.005,
                 fall_at=None, delay_start=None, delay_ticks=10, delay_duration=1.0, truncate_bytes=0,
                 summary_json=True):

@@ -21,14 +21,13 @@
 #include "controller.h"
 #include "hal.h"
 #include "hal_fault.h"
+#include "hyq_timing.h"
 #include "json_out.h"
 #include "lcm_telemetry.h"
 #include "progress.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
 #include "trial_summary.h"
-
-#define TICK_HZ 250.0
 
 typedef struct {
     const char *hal_spec, *out_dir, *urdf, *lcm_url;
@@ -116,11 +115,11 @@ int main(int argc, char **argv)
         .hal_spec = "ode", .out_dir = "out", .urdf = default_urdf,
         .mode = CTRL_MODE_TRIAL, .stance = CTRL_STANCE_PSE,
         .duration_s = 180.0, .speed = 0.0,
-        .train_s = cfg.schedule.train_ticks / TICK_HZ,
-        .closing_s = cfg.schedule.closing_ticks / TICK_HZ,
-        .test_s = cfg.schedule.test_ticks / TICK_HZ,
-        .delay_at_s = cfg.delay_start_tick / TICK_HZ,
-        .delay_for_s = cfg.delay_len_ticks / TICK_HZ,
+        .train_s = cfg.schedule.train_ticks / HYQ_TICK_HZ,
+        .closing_s = cfg.schedule.closing_ticks / HYQ_TICK_HZ,
+        .test_s = cfg.schedule.test_ticks / HYQ_TICK_HZ,
+        .delay_at_s = cfg.delay_start_tick / HYQ_TICK_HZ,
+        .delay_for_s = cfg.delay_len_ticks / HYQ_TICK_HZ,
         .delay_ticks = cfg.delay_ticks,
         .freq_hz = cfg.trot.freq_hz,
         .grf_noise = world.grf_noise_std, .alpha = cfg.elm.alpha, .trunk_mass = cfg.trunk.mass, .physics_dt = world.physics_dt,
@@ -131,7 +130,7 @@ int main(int argc, char **argv)
         { "hal", CLI_STRING, &o.hal_spec, 0, 0, NULL, "HAL backend NAME[:ARGS] (default ode)", NULL },
         { "mode", CLI_CHOICE, &o.mode, 0, 0, "target|trial", "target: reference controller only; trial: the paper's trial (default)", NULL },
         { "stance", CLI_CHOICE, &o.stance, 0, 0, "pse|rse", "stance estimator for the trunk controller (default pse)", NULL },
-        { "duration", CLI_DOUBLE, &o.duration_s, 0.004, 1e6, NULL, "trial length [s] (default: train+closing+test, 180 in target mode)", &o.seen_duration },
+        { "duration", CLI_DOUBLE, &o.duration_s, HYQ_TICK_S, 1e6, NULL, "trial length [s] (default: train+closing+test, 180 in target mode)", &o.seen_duration },
         { "seed", CLI_UINT, &o.seed, 0, 9007199254740991.0, NULL, "seed of the sensor noise and initial perturbation (default 1)", NULL },
         { "speed", CLI_DOUBLE, &o.speed, 0.0, 1.0, NULL, "treadmill and trot forward speed [m/s] (default 0: in place)", NULL },
         { "out", CLI_STRING, &o.out_dir, 0, 0, NULL, "output directory (default out)", NULL },
@@ -141,7 +140,7 @@ int main(int argc, char **argv)
         { "closing", CLI_DOUBLE, &o.closing_s, 0.0, 1e5, NULL, "closing phase [s] (default 30)", NULL },
         { "test", CLI_DOUBLE, &o.test_s, 0.0, 1e5, NULL, "testing phase [s] (default 30)", NULL },
         { "delay-at", CLI_DOUBLE, &o.delay_at_s, 0.0, 1e6, NULL, "disturbance start [s] (default 159)", NULL },
-        { "delay-ticks", CLI_UINT, &o.delay_ticks, 0, DELAY_MAX_TICKS - 1, NULL, "disturbance delay [ticks of 4 ms], 0 = off (default 10)", NULL },
+        { "delay-ticks", CLI_UINT, &o.delay_ticks, 0, DELAY_MAX_TICKS - 1, NULL, "disturbance delay [control ticks], 0 = off (default 10)", NULL },
         { "delay-for", CLI_DOUBLE, &o.delay_for_s, 0.0, 1e6, NULL, "disturbance duration [s] (default 1)", NULL },
         { "freq", CLI_DOUBLE, &o.freq_hz, 0.5, 3.0, NULL, "trot frequency [Hz] (default 1.6)", NULL },
         { "hidden", CLI_UINT, &o.hidden, 1, ELM_MAX_HIDDEN, NULL, "hidden neurons N (default 80)", NULL },
@@ -151,7 +150,7 @@ int main(int argc, char **argv)
         { "net-seed", CLI_UINT, &o.net_seed, 0, 4294967295.0, NULL, "seed of the network's random weights (same for every trial)", NULL },
         { "trunk-mass", CLI_DOUBLE, &o.trunk_mass, 1.0, 500.0, NULL, "mass the trunk controller compensates [kg] (default: the URDF's total)", NULL },
         { "grf-noise", CLI_DOUBLE, &o.grf_noise, 0.0, 1000.0, NULL, "load-cell noise std [N] (default 5)", NULL },
-        { "physics-dt", CLI_DOUBLE, &o.physics_dt, 1e-4, 0.004, NULL, "physics step [s], must divide 4 ms (default 0.001)", NULL },
+        { "physics-dt", CLI_DOUBLE, &o.physics_dt, 1e-4, HYQ_TICK_S, NULL, "physics step [s], must divide the control tick (default 0.001)", NULL },
         { "fault", CLI_LIST, &o.faults, 0, 0, NULL, "inject a fault KIND:ARGS, repeatable (docs/faults.md)", NULL },
         { "urdf", CLI_STRING, &o.urdf, 0, 0, NULL, "robot model (default sim_bridge/model/hyq.urdf)", NULL },
         { "lcm-url", CLI_STRING, &o.lcm_url, 0, 0, NULL, "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0 (default off)", NULL },
@@ -172,14 +171,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_ctrl: %s\n", err);
         return 2;
     }
-    double substeps_f = (1.0 / TICK_HZ) / o.physics_dt;
+    double substeps_f = (1.0 / HYQ_TICK_HZ) / o.physics_dt;
     int substeps = (int)lround(substeps_f);
     if (fabs(substeps_f - substeps) > 1e-6) {
-        fprintf(stderr, "hyq_ctrl: --physics-dt: %g does not divide the 4 ms control tick\n", o.physics_dt);
+        fprintf(stderr, "hyq_ctrl: --physics-dt: %g does not divide the %g s control tick\n", o.physics_dt, HYQ_TICK_S);
         return 2;
     }
     if (!o.seen_duration)
-        o.duration_s = o.mode == CTRL_MODE_TRIAL ? o.train_s + o.closing_s + o.test_s : 180.0;
+        o.duration_s = o.mode == CTRL_MODE_TRIAL ? o.train_s + o.closing_s + o.test_s
+                                                 : HYQ_TRAIN_S + HYQ_CLOSING_S + HYQ_TEST_S;
     if (o.mode == CTRL_MODE_TRIAL && o.duration_s <= 0.0) {
         fprintf(stderr, "hyq_ctrl: --train + --closing + --test is 0: nothing to run\n");
         return 2;
@@ -187,11 +187,11 @@ int main(int argc, char **argv)
 
     cfg.mode = (ctrl_mode_t)o.mode;
     cfg.stance = (ctrl_stance_t)o.stance;
-    cfg.schedule.train_ticks = (uint32_t)lround(o.train_s * TICK_HZ);
-    cfg.schedule.closing_ticks = (uint32_t)lround(o.closing_s * TICK_HZ);
-    cfg.schedule.test_ticks = (uint32_t)lround(o.test_s * TICK_HZ);
-    cfg.delay_start_tick = (uint32_t)lround(o.delay_at_s * TICK_HZ);
-    cfg.delay_len_ticks = (uint32_t)lround(o.delay_for_s * TICK_HZ);
+    cfg.schedule.train_ticks = (uint32_t)lround(o.train_s * HYQ_TICK_HZ);
+    cfg.schedule.closing_ticks = (uint32_t)lround(o.closing_s * HYQ_TICK_HZ);
+    cfg.schedule.test_ticks = (uint32_t)lround(o.test_s * HYQ_TICK_HZ);
+    cfg.delay_start_tick = (uint32_t)lround(o.delay_at_s * HYQ_TICK_HZ);
+    cfg.delay_len_ticks = (uint32_t)lround(o.delay_for_s * HYQ_TICK_HZ);
     cfg.delay_ticks = (uint32_t)o.delay_ticks;
     cfg.trot.freq_hz = (float)o.freq_hz;
     cfg.trunk.mass = (float)o.trunk_mass;
@@ -235,7 +235,7 @@ int main(int argc, char **argv)
     }
     if (o.faults.n > 0) {
         hal_t inner = hal;
-        if (hal_fault_wrap(&hal, &inner, faults, o.faults.n, o.seed, 1.0 / TICK_HZ) != 0) {
+        if (hal_fault_wrap(&hal, &inner, faults, o.faults.n, o.seed, 1.0 / HYQ_TICK_HZ) != 0) {
             fprintf(stderr, "hyq_ctrl: %s\n", hal.error);
             hal_close(&inner);
             return 2;
@@ -274,8 +274,8 @@ int main(int argc, char **argv)
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
-    const double dt = 1.0 / TICK_HZ;
-    const uint64_t total_ticks = (uint64_t)llround(o.duration_s * TICK_HZ);
+    const double dt = 1.0 / HYQ_TICK_HZ;
+    const uint64_t total_ticks = (uint64_t)llround(o.duration_s * HYQ_TICK_HZ);
     const double t_test0 = (cfg.schedule.train_ticks + cfg.schedule.closing_ticks) * dt;
     const double t_end = total_ticks * dt;
     trial_metrics_t m;
@@ -305,7 +305,7 @@ int main(int argc, char **argv)
         step_sum_us += step_us;
         if (step_us > step_max_us)
             step_max_us = step_us;
-        overruns += step_us > 1e6 / TICK_HZ; /* the whole 4 ms budget */
+        overruns += step_us > 1e6 / HYQ_TICK_HZ; /* the whole tick's budget */
         const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&ctrl);
         double pos[3] = { 0, 0, sensors.trunk_z }, rpy[3];
         for (int k = 0; k < 3; k++)
@@ -358,7 +358,7 @@ int main(int argc, char **argv)
             tick++;
             break;
         }
-        if (tick % 250 == 0) {
+        if (tick % HYQ_TICK_HZ == 0) { /* once a second */
             char label[96];
             const char *ph = o.mode == CTRL_MODE_TRIAL && tel->phase < 3 ? TRIAL_PHASE_NAMES[tel->phase] : "target";
             snprintf(label, sizeof(label), "t=%6.1f s  %-7s", t, ph);

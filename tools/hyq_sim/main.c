@@ -8,7 +8,7 @@
  *
  * Lock-step by default: physics advances one control tick per SYNC, as fast
  * as the controller runs.  --realtime answers SYNC(k) no earlier than
- * t0 + k * 4 ms of the wall clock and reports the achieved rate and jitter.
+ * t0 + k ticks (HYQ_TICK_S) of the wall clock and reports the achieved rate and jitter.
  * --fault=KIND:ARGS (repeatable): faults on the simulator's side of the bus,
  * on its outgoing frames (sensors, heartbeats; hal/can/can_frame_faults.h):
  * corrupt:PROB, drop:PROB, dup:PROB, and kill-sim:AT (the process stops
@@ -33,6 +33,7 @@
 #include "hal.h"
 #include "hal_fault.h"
 #include "hyq_sim.h"
+#include "hyq_timing.h"
 
 static volatile sig_atomic_t g_stop; /* set by the signal handler only */
 static void on_signal(int sig) { g_stop = sig; }
@@ -131,11 +132,11 @@ int main(int argc, char **argv)
     cli_list_t fault_args = { { 0 }, 0 };
     const cli_option_t opts[] = {
         { "bus", CLI_STRING, &bus, 0, 0, NULL, "can:IFACE, e.g. can:vcan0 (required)", NULL },
-        { "realtime", CLI_FLAG, &realtime, 0, 0, NULL, "pace the answers at 250 Hz of the wall clock; report rate and jitter", NULL },
+        { "realtime", CLI_FLAG, &realtime, 0, 0, NULL, "pace the answers at the control rate of the wall clock; report rate and jitter", NULL },
         { "seed", CLI_UINT, &seed, 0, 9007199254740991.0, NULL, "seed of the sensor noise and initial perturbation (default 1)", NULL },
         { "speed", CLI_DOUBLE, &speed, 0.0, 1.0, NULL, "treadmill speed [m/s] (default 0)", NULL },
         { "grf-noise", CLI_DOUBLE, &grf_noise, 0.0, 1000.0, NULL, "load-cell noise std [N] (default 5)", NULL },
-        { "physics-dt", CLI_DOUBLE, &physics_dt, 1e-4, 0.004, NULL, "physics step [s], must divide 4 ms (default 0.001)", NULL },
+        { "physics-dt", CLI_DOUBLE, &physics_dt, 1e-4, HYQ_TICK_S, NULL, "physics step [s], must divide the control tick (default 0.001)", NULL },
         { "urdf", CLI_STRING, &urdf, 0, 0, NULL, "robot model (default sim_bridge/model/hyq.urdf)", NULL },
         { "idle-timeout", CLI_DOUBLE, &idle_timeout, 0.01, 3600.0, NULL, "exit 3 when the controller is silent this long [s] (default 5)", NULL },
         { "start-timeout", CLI_DOUBLE, &start_timeout, 0.01, 3600.0, NULL, "exit 3 when no controller appears within [s] (default 60)", NULL },
@@ -159,9 +160,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_sim: --bus=can:IFACE is required (e.g. --bus=can:vcan0)\n");
         return 2;
     }
-    const double substeps_f = 0.004 / physics_dt;
+    const double substeps_f = HYQ_TICK_S / physics_dt;
     if (fabs(substeps_f - round(substeps_f)) > 1e-6) {
-        fprintf(stderr, "hyq_sim: --physics-dt: %g does not divide the 4 ms control tick\n", physics_dt);
+        fprintf(stderr, "hyq_sim: --physics-dt: %g does not divide the %g s control tick\n", physics_dt, HYQ_TICK_S);
         return 2;
     }
     /* the same injector as the controller's bus backends, on this side's frames */
@@ -173,7 +174,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "hyq_sim: %s\n", err);
             return 2;
         }
-        if (fs.kind == HAL_FAULT_BUSOFF || can_ff_add(&ff, &fs, 0.004) != 0) {
+        if (fs.kind == HAL_FAULT_BUSOFF || can_ff_add(&ff, &fs, HYQ_TICK_S) != 0) {
             fprintf(stderr, "hyq_sim: --fault=%.60s: not a simulator-side fault (corrupt, drop, dup, kill-sim; "
                             "the others go to hyq_ctrl)\n", fault_args.items[i]);
             return 2;
@@ -208,7 +209,7 @@ int main(int argc, char **argv)
     if (!quiet)
         fprintf(stderr, "hyq_sim: on %s%s, waiting for the controller\n", bus + 4, realtime ? " (realtime)" : "");
 
-    const double period = 0.004;
+    const double period = HYQ_TICK_S;
     double t0 = -1.0, last_rx = mono_s();
     uint32_t tick0 = 0;
     rate_stats_t rs = { 0 };

@@ -18,10 +18,11 @@ import json
 import os
 import sys
 
+from hyqtools import firmware_params
 from hyqtools.paths import DBC as _DBC_PATH
 
 DBC = str(_DBC_PATH)
-TICK_HZ = 250.0
+TICK_HZ = firmware_params.TICK_HZ
 
 # ---------------------------------------------------------------- E2E (profile 2)
 def _crc8_table():

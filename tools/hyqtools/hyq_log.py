@@ -3,7 +3,7 @@
 
 A log DIR/trial.lcmlog holds, on three channels:
   HYQ_TRIAL    one hyq.trial_t at the start, json = the trial options
-  HYQ_TICK     one hyq.tick_t per 250 Hz control tick
+  HYQ_TICK     one hyq.tick_t per control tick (firmware/hyq_timing.h)
   HYQ_SUMMARY  one hyq.trial_t at the end, json = summary.json
 A log cut short (process killed) is read up to its last complete event and
 flagged `truncated`; a log without HYQ_SUMMARY is flagged `complete = False`.
@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hyqtools import firmware_params
 from hyqtools.paths import BUILD_DIR, LCM_TYPES_DIR, REPO_ROOT  # noqa: F401  (REPO_ROOT: for the tools)
 
 # Where make generates the Python LCM package `hyq` from hal/lcmtypes/; the venv
@@ -35,7 +36,7 @@ TICK_LCM = LCM_TYPES_DIR / "hyq_tick_t.lcm"
 LOG_NAME = "trial.lcmlog"
 SUMMARY_NAME = "summary.json"
 CH_TRIAL, CH_TICK, CH_SUMMARY = "HYQ_TRIAL", "HYQ_TICK", "HYQ_SUMMARY"
-TICK_HZ = 250.0
+TICK_HZ = firmware_params.TICK_HZ
 
 LEGS = ("LF", "RF", "LH", "RH")
 JOINTS = ("HAA", "HFE", "KFE")

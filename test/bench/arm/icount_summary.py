@@ -16,7 +16,9 @@ import os
 import struct
 import sys
 
-TICK_S = 0.004
+from hyqtools import firmware_params
+
+TICK_S = firmware_params.TICK_S
 F_CPU = 168e6
 HEADER = struct.Struct("<8I")
 RECORD = struct.Struct("<6I12f16f12ff")
