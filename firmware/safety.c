@@ -13,8 +13,8 @@ void safety_params_default(safety_params_t *p)
 {
     p->stale_limit_ticks = HYQ_MS_TO_TICKS(20);  /* the ODRI master board's limit */
     p->joint_margin = 0.1f;      /* ~6 deg: the stops are hydraulic, a small overshoot is normal */
-    p->fall_min_height = 0.35f;  /* the original code's fall criterion */
-    p->fall_max_tilt = 0.8f;
+    p->fall_min_height = SAFETY_FALL_MIN_HEIGHT_M;
+    p->fall_max_tilt = SAFETY_FALL_MAX_TILT_RAD;
     p->safe_kd = 5.0f;
     p->safe_tau_max = 40.0f;
 }

@@ -20,6 +20,13 @@
 
 #define SAFETY_SENSOR_GROUPS 3   /* encoders, load cells, IMU (HYQ_FRESH_* bits) */
 
+/* The fall criterion (the original code's): trunk below this height, or |roll|
+ * or |pitch| beyond this tilt.  The defaults of safety_params_t; the host's
+ * ground-truth fall detector and Python (hyqtools.firmware_params) read them
+ * too, so keep them plain numbers. */
+#define SAFETY_FALL_MIN_HEIGHT_M 0.35f
+#define SAFETY_FALL_MAX_TILT_RAD 0.8f
+
 typedef struct {
     uint32_t stale_limit_ticks;  /* a group may miss this many ticks in a row (5 = 20 ms) */
     float joint_margin;          /* rad beyond the URDF limits */

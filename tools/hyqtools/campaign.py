@@ -29,6 +29,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
+from hyqtools import firmware_params
 from hyqtools.paths import REPO_ROOT
 
 STANCES = ("pse", "rse")
@@ -299,8 +300,9 @@ def write_summary_md(path, rows, grid, stats):
             ",".join("controller default" if d is None else str(d) for d in grid["delays"]), len(rows),
             stats["wall_s"], stats["trials_per_min"]), "",
          "A trial *held the gait* when it completed (exit 0, summary.json written) and did not fall "
-         "(trunk z < 0.35 m or |roll|, |pitch| > 0.8 rad). Crashed, timed-out and interrupted trials "
-         "are listed but not counted as completed.", "",
+         "(trunk z < %g m or |roll|, |pitch| > %g rad). Crashed, timed-out and interrupted trials "
+         "are listed but not counted as completed." % (firmware_params.FALL_MIN_HEIGHT_M,
+                                                       firmware_params.FALL_MAX_TILT_RAD), "",
          "## Trials that held the gait, per arm", ""]
     L += _arm_table(by_arm)
     f = fisher(by_arm)

@@ -40,3 +40,7 @@ DELAY_AT_S = float(_need(_T, "hyq_timing.h", "HYQ_DELAY_AT_S"))
 DELAY_FOR_S = float(_need(_T, "hyq_timing.h", "HYQ_DELAY_FOR_S"))
 DELAY_TICKS = int(_need(_T, "hyq_timing.h", "HYQ_DELAY_TICKS"))
 TRIAL_S = TRAIN_S + CLOSING_S + TEST_S
+
+_S = defines("safety.h")
+FALL_MIN_HEIGHT_M = float(_need(_S, "safety.h", "SAFETY_FALL_MIN_HEIGHT_M"))
+FALL_MAX_TILT_RAD = float(_need(_S, "safety.h", "SAFETY_FALL_MAX_TILT_RAD"))

@@ -21,11 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from hyqtools import hyq_log
+from hyqtools import firmware_params, hyq_log
 
 URDF = hyq_log.REPO_ROOT / "sim_bridge" / "model" / "hyq.urdf"
-FALL_Z_MIN = 0.35       # [m] trunk height below which the robot has fallen (original code)
-FALL_ANGLE_MAX = 0.8    # [rad] |roll| or |pitch| above which it has fallen
+# The firmware's fall criterion (firmware/safety.h), the same on every side.
+FALL_Z_MIN = firmware_params.FALL_MIN_HEIGHT_M      # [m] trunk height below which the robot has fallen
+FALL_ANGLE_MAX = firmware_params.FALL_MAX_TILT_RAD  # [rad] |roll| or |pitch| above which it has fallen
 FMIN_HZ = 1.0           # spectrum bins below this are zeroed (drift, standing still)
 
 
