@@ -18,26 +18,9 @@
 #include <stdint.h>
 #include "hyq_types.h"
 
-/* Options of the simulated world, used by simulator-backed HALs (ode, and the
- * separate simulator process of the bus backend). */
-typedef struct {
-    const char *urdf_path;        /* robot model */
-    uint64_t seed;                /* sensor noise and initial-state perturbation */
-    double physics_dt;            /* s, default 0.001 */
-    int    substeps;              /* physics steps per control tick (HYQ_TICK_S / physics_dt) */
-    double treadmill_speed;       /* belt speed [m/s]; 0 = trotting in place */
-    double grf_noise_std;         /* N */
-    double encoder_noise_std;     /* rad */
-    double torque_bandwidth_hz;   /* first-order torque-loop lag; <= 0 = ideal */
-    int    velocity_limits;       /* apply the URDF joint velocity limits */
-    double init_perturb;          /* amplitude of the initial joint perturbation [rad] */
-    int    valve_watchdog_ticks;  /* valve nodes go to damping after this many ticks without a command */
-    double valve_safe_kd;         /* their damping [N m s / rad] */
-} hal_world_options_t;
-
-void hal_world_options_default(hal_world_options_t *o);
-/* The simulator these options describe (sim_bridge/world.c); NULL with a message in err. */
-struct hyq_sim *hal_world_create_sim(const hal_world_options_t *w, char *err, size_t errlen);
+/* The simulated world's options (sim_bridge/world.h): what a simulator-backed
+ * backend builds (ode, vbus) or what its timing follows (can). */
+typedef struct world_options world_options_t;
 
 typedef struct hal hal_t;
 typedef struct hal_fault_spec hal_fault_spec_t; /* hal_fault.h */
@@ -60,7 +43,7 @@ typedef struct {
 typedef struct {
     const char *name;
     const char *help;             /* one line: what ARGS means */
-    int  (*open)(hal_t *h, const char *args, const hal_world_options_t *world);
+    int  (*open)(hal_t *h, const char *args, const world_options_t *world);
     int  (*read_sensors)(hal_t *h, hyq_sensors_t *out, uint64_t *now_us);
     /* cmd == NULL: this tick's command was lost on the way (fault injection);
      * the world still advances one tick and the valves keep their last command. */
@@ -88,7 +71,7 @@ struct hal {
 
 /* Looks NAME up, opens it with ARGS.  Returns 0, -ENOENT (unknown name) or the
  * backend's error; h->error says why. */
-int  hal_open(hal_t *h, const char *spec, const hal_world_options_t *world);
+int  hal_open(hal_t *h, const char *spec, const world_options_t *world);
 void hal_close(hal_t *h);
 /* Writes "name: help" lines of every backend into buf. */
 void hal_list(char *buf, size_t len);

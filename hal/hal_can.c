@@ -329,7 +329,7 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
     return 0;
 }
 
-static int open_common(hal_t *h, hal_bus_t *b, const hal_world_options_t *w)
+static int open_common(hal_t *h, hal_bus_t *b, const world_options_t *w)
 {
     hyq_can_endpoint_init(&b->ep, HYQ_CAN_MASK_CTRL);
     b->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
@@ -344,7 +344,7 @@ static int open_common(hal_t *h, hal_bus_t *b, const hal_world_options_t *w)
     return rc;
 }
 
-static int can_open(hal_t *h, const char *args, const hal_world_options_t *w)
+static int can_open(hal_t *h, const char *args, const world_options_t *w)
 {
     hal_bus_t *b = calloc(1, sizeof(*b));
     if (!b) {
@@ -362,7 +362,7 @@ static int can_open(hal_t *h, const char *args, const hal_world_options_t *w)
     return open_common(h, b, w);
 }
 
-static int vbus_open(hal_t *h, const char *args, const hal_world_options_t *w)
+static int vbus_open(hal_t *h, const char *args, const world_options_t *w)
 {
     hal_bus_t *b = calloc(1, sizeof(*b));
     can_vbus_t *bus = calloc(1, sizeof(*bus));

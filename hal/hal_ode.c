@@ -21,7 +21,7 @@ typedef struct {
     int64_t first_trip_tick;      /* the valve watchdog's first trip, -1 = none yet */
 } hal_ode_t;
 
-static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
+static int ode_open(hal_t *h, const char *args, const world_options_t *w)
 {
     if (args && *args) {
         snprintf(h->error, sizeof(h->error), "--hal=ode takes no arguments (got '%s')", args);
@@ -32,7 +32,7 @@ static int ode_open(hal_t *h, const char *args, const hal_world_options_t *w)
         snprintf(h->error, sizeof(h->error), "out of memory");
         return -ENOMEM;
     }
-    self->sim = hal_world_create_sim(w, h->error, sizeof(h->error));
+    self->sim = world_create_sim(w, h->error, sizeof(h->error));
     if (!self->sim) {
         free(self);
         return -EINVAL;

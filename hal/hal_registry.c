@@ -19,7 +19,7 @@ static const hal_ops_t *const BACKENDS[] = {
 };
 #define NUM_BACKENDS (sizeof(BACKENDS) / sizeof(BACKENDS[0]))
 
-int hal_open(hal_t *h, const char *spec, const hal_world_options_t *world)
+int hal_open(hal_t *h, const char *spec, const world_options_t *world)
 {
     memset(h, 0, sizeof(*h));
     const char *colon = strchr(spec, ':');

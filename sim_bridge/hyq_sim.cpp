@@ -10,7 +10,6 @@
  * out around every step so that several instances in one thread stay
  * independent and deterministic).
  */
-#include "hyq_timing.h"
 #include "standing_pose.h"
 #include "hyq_sim.h"
 #include "sim_actuator.hpp"
@@ -97,7 +96,7 @@ Eigen::Matrix3d from_ode(const dReal *R)
 } // namespace
 
 struct hyq_sim {
-    hyq_sim_config_t cfg{};
+    world_options_t cfg{};
     std::string urdf_path;
     hyqsim::RobotModel model;
 
@@ -147,7 +146,7 @@ hyq_sim::~hyq_sim()
 
 namespace {
 
-const char *config_error(const hyq_sim_config_t *c)
+const char *config_error(const world_options_t *c)
 {
     if (!c) return "no configuration";
     if (!c->urdf_path || !c->urdf_path[0]) return "no URDF path";
@@ -365,24 +364,12 @@ double standing_height(const hyq_sim *s, const double q[kJoints])
 
 extern "C" {
 
-void hyq_sim_config_default(hyq_sim_config_t *cfg)
-{
-    std::memset(cfg, 0, sizeof *cfg);
-    cfg->seed = 1;
-    cfg->physics_dt = 0.001;
-    cfg->substeps = (int)std::lround(HYQ_TICK_S / cfg->physics_dt);   /* one control tick */
-    cfg->torque_bandwidth_hz = 40.0;
-    cfg->velocity_limits = 1;
-    cfg->valve_watchdog_ticks = HYQ_MS_TO_TICKS(20);
-    cfg->valve_safe_kd = 5.0;
-}
-
 void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS])
 {
     for (int j = 0; j < HYQ_SIM_JOINTS; ++j) q[j] = kStanding[j];
 }
 
-hyq_sim_t *hyq_sim_create(const hyq_sim_config_t *cfg, char *err, size_t errlen)
+hyq_sim_t *hyq_sim_create(const world_options_t *cfg, char *err, size_t errlen)
 {
     if (const char *why = config_error(cfg)) { set_err(err, errlen, std::string("hyq_sim: ") + why); return nullptr; }
     hyq_sim *s = new (std::nothrow) hyq_sim;

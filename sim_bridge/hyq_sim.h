@@ -1,7 +1,7 @@
 /*
  * hyq_sim.h - C interface of the ODE-simulated HyQ (implemented in C++).
  *
- * The simulator owns physics time.  One call to hyq_sim_step_tick() advances
+ * Configured by the world options (world.h).  The simulator owns physics time.  One call to hyq_sim_step_tick() advances
  * cfg.substeps physics steps of cfg.physics_dt with the torque setpoint held,
  * passing it through the actuator model (torque-loop lag, saturation).
  * Deterministic: same config (seed included) and same inputs give the same
@@ -13,6 +13,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "world.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -20,23 +22,6 @@ extern "C" {
 #define HYQ_SIM_JOINTS 12
 #define HYQ_SIM_FEET   4
 
-typedef struct {
-    const char *urdf_path;
-    uint64_t seed;
-    double physics_dt;            /* s */
-    int    substeps;              /* physics steps per control tick */
-    double treadmill_speed;       /* m/s, belt moves toward -x */
-    double grf_noise_std;         /* N, Gaussian, added to the measured GRF */
-    double encoder_noise_std;     /* rad */
-    double torque_bandwidth_hz;   /* <= 0: ideal torque source */
-    int    velocity_limits;       /* 1: clamp joint speed at the URDF limit */
-    double init_perturb;          /* rad, uniform perturbation of the standing pose */
-    /* Valve-node watchdog, as on the robot's valve controllers: when no command
-     * arrived (hyq_sim_set_torque) for more than this many ticks, the valves go to
-     * damping only (-valve_safe_kd * qd) until the next command.  0 = off. */
-    int    valve_watchdog_ticks;
-    double valve_safe_kd;         /* N m s / rad */
-} hyq_sim_config_t;
 
 typedef struct {
     double t;                          /* simulated time [s] */
@@ -56,7 +41,7 @@ typedef struct {
 typedef struct hyq_sim hyq_sim_t;
 
 /* NULL on error, with a message in err. */
-hyq_sim_t *hyq_sim_create(const hyq_sim_config_t *cfg, char *err, size_t errlen);
+hyq_sim_t *hyq_sim_create(const world_options_t *cfg, char *err, size_t errlen);
 void hyq_sim_destroy(hyq_sim_t *sim);
 void hyq_sim_set_torque(hyq_sim_t *sim, const double tau_cmd[HYQ_SIM_JOINTS]);
 void hyq_sim_step_tick(hyq_sim_t *sim);
@@ -66,11 +51,7 @@ void hyq_sim_set_trunk_force(hyq_sim_t *sim, const double f_world[3]);
 /* Total mass of the simulated robot [kg] (from the URDF). */
 double hyq_sim_total_mass(const hyq_sim_t *sim);
 
-/* ---- additions (sim_bridge helper): defaults, test rigs, ground truth ---- */
-/* Fills the defaults: dt 0.001 s, substeps for one control tick, 40 Hz torque loop,
- * velocity limits on, no noise, no perturbation, no treadmill, seed 1;
- * urdf_path NULL (the caller sets it). */
-void hyq_sim_config_default(hyq_sim_config_t *cfg);
+/* ---- additions (sim_bridge helper): test rigs, ground truth ---- */
 /* The standing joint pose the simulator starts from (SRDF "standing"). */
 void hyq_sim_standing_pose(double q[HYQ_SIM_JOINTS]);
 /* Places the robot kinematically: trunk frame origin (world), ZYX roll/pitch/yaw,

@@ -8,11 +8,11 @@
 #include "fault_codes.h"
 #include "hyq_sim.h"
 
-int can_sim_nodes_init(can_sim_nodes_t *n, const hal_world_options_t *w, char *err, size_t errlen)
+int can_sim_nodes_init(can_sim_nodes_t *n, const world_options_t *w, char *err, size_t errlen)
 {
     memset(n, 0, sizeof(*n));
     /* the one valve watchdog (the simulator's): fed below only by ticks with valid commands */
-    n->sim = hal_world_create_sim(w, err, errlen);
+    n->sim = world_create_sim(w, err, errlen);
     if (!n->sim)
         return -EINVAL;
     hyq_can_endpoint_init(&n->ep, HYQ_CAN_MASK_NODES);

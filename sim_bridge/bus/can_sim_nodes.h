@@ -49,7 +49,7 @@ typedef struct {
 } can_sim_nodes_t;
 
 /* Creates the simulator from the world options.  0 or -errno (message in err). */
-int  can_sim_nodes_init(can_sim_nodes_t *n, const hal_world_options_t *w, char *err, size_t errlen);
+int  can_sim_nodes_init(can_sim_nodes_t *n, const world_options_t *w, char *err, size_t errlen);
 void can_sim_nodes_free(can_sim_nodes_t *n);
 /* Handles one received frame; writes at most CAN_SIM_MAX_REPLY frames into
  * out and returns how many to send. */

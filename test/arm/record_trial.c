@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "hal.h"
+#include "world.h"
 #include "replay_core.h"
 
 static hyq_ctrl_t g_ctrl;
@@ -55,8 +56,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: controller configuration refused\n", argv[0]);
         return 1;
     }
-    hal_world_options_t world;
-    hal_world_options_default(&world);
+    world_options_t world;
+    world_options_default(&world);
     const char *urdf = getenv("HYQ_URDF");
     if (urdf && *urdf)
         world.urdf_path = urdf;

@@ -22,8 +22,8 @@ static double now_s(void)
 /* Wall seconds for `seconds` of simulated PD standing; -1 on error. */
 static double run(const char *urdf, double seconds, int exact, double *physics_steps)
 {
-    hyq_sim_config_t c;
-    hyq_sim_config_default(&c);
+    world_options_t c;
+    world_options_rig(&c);
     c.urdf_path = urdf;
     char err[256];
     hyq_sim_t *s = hyq_sim_create(&c, err, sizeof err);

@@ -20,6 +20,7 @@
 #include "can/hyq_can_map.h"
 #include "fault_codes.h"
 #include "hal.h"
+#include "world.h"
 #include "hal_fault.h"
 #include "hyq_sim.h"
 
@@ -86,8 +87,8 @@ typedef struct {
 
 static void rig_init(rig_t *r)
 {
-    hal_world_options_t w;
-    hal_world_options_default(&w);
+    world_options_t w;
+    world_options_default(&w);
     char err[256];
     memset(r, 0, sizeof(*r));
     assert_int_equal(can_sim_nodes_init(&r->n, &w, err, sizeof(err)), 0);
@@ -129,8 +130,8 @@ static void test_valve_watchdog_is_the_simulators_and_trips_as_in_ode(void **sta
     (void)state;
     static rig_t r;
     rig_init(&r);
-    hal_world_options_t w;
-    hal_world_options_default(&w);
+    world_options_t w;
+    world_options_default(&w);
     hal_t ode;
     assert_int_equal(hal_open(&ode, "ode", &w), 0);
     const hyq_command_t zero = { { 0 } };

@@ -19,6 +19,7 @@
 #include "can/can_vbus.h"
 #include "can/hyq_can_map.h"
 #include "hal.h"
+#include "world.h"
 
 static void test_crc8_autosar_check_value(void **state)
 {
@@ -176,8 +177,8 @@ static void test_unknown_id_rejected(void **state)
 static void test_nodes_ignore_rejected_commands(void **state)
 {
     (void)state;
-    hal_world_options_t w;
-    hal_world_options_default(&w);
+    world_options_t w;
+    world_options_default(&w);
     static can_sim_nodes_t n;
     char err[256];
     assert_int_equal(can_sim_nodes_init(&n, &w, err, sizeof(err)), 0);
@@ -266,8 +267,8 @@ static void test_out_of_range_saturates(void **state)
 static void test_vbus_follows_ode_within_quantisation(void **state)
 {
     (void)state;
-    hal_world_options_t w;
-    hal_world_options_default(&w);
+    world_options_t w;
+    world_options_default(&w);
     hal_t a, b;
     assert_int_equal(hal_open(&a, "ode", &w), 0);
     assert_int_equal(hal_open(&b, "vbus", &w), 0);
@@ -301,8 +302,8 @@ static void test_vbus_follows_ode_within_quantisation(void **state)
 static void test_can_backend_reports_missing_can(void **state)
 {
     (void)state;
-    hal_world_options_t w;
-    hal_world_options_default(&w);
+    world_options_t w;
+    world_options_default(&w);
     hal_t h;
     const int rc = hal_open(&h, "can:hyqnosuch0", &w);
     assert_true(rc < 0);

@@ -30,10 +30,10 @@ static inline const char *test_urdf(void)
     return p ? p : "sim_bridge/model/hyq.urdf";
 }
 
-static inline hyq_sim_config_t test_config(void)
+static inline world_options_t test_config(void)
 {
-    hyq_sim_config_t c;
-    hyq_sim_config_default(&c);
+    world_options_t c;
+    world_options_rig(&c);
     c.urdf_path = test_urdf();
     /* Tests set a torque once and step many ticks: the valve watchdog (tested on
      * its own in test_sim_valve_watchdog.c) would take over after 5 ticks. */
@@ -41,7 +41,7 @@ static inline hyq_sim_config_t test_config(void)
     return c;
 }
 
-static inline hyq_sim_t *test_create(const hyq_sim_config_t *c)
+static inline hyq_sim_t *test_create(const world_options_t *c)
 {
     char err[256];
     hyq_sim_t *s = hyq_sim_create(c, err, sizeof err);

@@ -15,7 +15,7 @@
 static const double kEffort[HYQ_SIM_JOINTS] = HYQ_JOINT_EFFORT_INIT;
 static const double kVelocity[HYQ_SIM_JOINTS] = HYQ_JOINT_VELOCITY_INIT;
 
-static hyq_sim_t *rig(hyq_sim_config_t *c)
+static hyq_sim_t *rig(world_options_t *c)
 {
     hyq_sim_t *s = test_create(c);
     if (!s) return NULL;
@@ -30,7 +30,7 @@ static hyq_sim_t *rig(hyq_sim_config_t *c)
 static void test_step_response_time_constant(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.substeps = 1;                        /* read after every 1 ms step */
     c.velocity_limits = 0;
     hyq_sim_t *s = rig(&c);
@@ -55,7 +55,7 @@ static void test_step_response_time_constant(void **state)
     hyq_sim_destroy(s);
 
     /* At the default 250 Hz tick: after the first tick (4 ms ~ T) about 63 %. */
-    hyq_sim_config_t c4 = test_config();
+    world_options_t c4 = test_config();
     c4.velocity_limits = 0;
     s = rig(&c4);
     assert_non_null(s);
@@ -70,7 +70,7 @@ static void test_step_response_time_constant(void **state)
 static void test_saturates_at_urdf_effort(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.velocity_limits = 0;
     hyq_sim_t *s = rig(&c);
     assert_non_null(s);
@@ -95,7 +95,7 @@ static void test_saturates_at_urdf_effort(void **state)
 static void test_ideal_source_without_bandwidth(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.torque_bandwidth_hz = 0.0;
     c.velocity_limits = 0;
     hyq_sim_t *s = rig(&c);
@@ -113,7 +113,7 @@ static void test_ideal_source_without_bandwidth(void **state)
 /* Full torque abducting LF HAA: its 1 rad of travel is enough to pass 12 rad/s. */
 static double peak_haa_speed(int velocity_limits)
 {
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.velocity_limits = velocity_limits;
     c.substeps = 1;
     hyq_sim_t *s = rig(&c);

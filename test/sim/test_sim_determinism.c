@@ -25,9 +25,9 @@ static void wobble_tick(hyq_sim_t *s, const double q0[HYQ_SIM_JOINTS], hyq_sim_s
     hyq_sim_read(s, st);
 }
 
-static hyq_sim_config_t noisy_config(uint64_t seed)
+static world_options_t noisy_config(uint64_t seed)
 {
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.seed = seed;
     c.grf_noise_std = 5.0;
     c.encoder_noise_std = 1e-3;
@@ -38,7 +38,7 @@ static hyq_sim_config_t noisy_config(uint64_t seed)
 static void test_same_config_same_bits(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = noisy_config(7);
+    world_options_t c = noisy_config(7);
     hyq_sim_t *a = test_create(&c), *b = test_create(&c);
     assert_non_null(a); assert_non_null(b);
     double q0[HYQ_SIM_JOINTS];
@@ -69,7 +69,7 @@ static void test_same_config_same_bits(void **state)
 static void test_other_seed_other_noise(void **state)
 {
     (void)state;
-    hyq_sim_config_t c1 = test_config(), c2 = test_config();
+    world_options_t c1 = test_config(), c2 = test_config();
     c1.grf_noise_std = c2.grf_noise_std = 5.0;
     c1.seed = 1;
     c2.seed = 2;
@@ -109,7 +109,7 @@ static void test_encoder_noise_spread(void **state)
     (void)state;
     /* Same world with and without encoder noise, torques that do not depend on
      * the measurement: the physics is identical, the difference is the noise. */
-    hyq_sim_config_t c = test_config(), cn = test_config();
+    world_options_t c = test_config(), cn = test_config();
     cn.encoder_noise_std = 2e-3;
     hyq_sim_t *clean = test_create(&c), *noisy = test_create(&cn);
     assert_non_null(clean); assert_non_null(noisy);

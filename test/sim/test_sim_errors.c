@@ -11,7 +11,7 @@
 
 #include "sim_test_util.h"
 
-static void expect_refused(const hyq_sim_config_t *c, const char *needle)
+static void expect_refused(const world_options_t *c, const char *needle)
 {
     char err[256];
     memset(err, 'x', sizeof err);
@@ -46,7 +46,7 @@ static void write_edited_urdf(const char *path, const char *from, const char *to
 static void test_missing_urdf(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.urdf_path = "/nonexistent/hyq.urdf";
     expect_refused(&c, "URDF");
     c.urdf_path = NULL;
@@ -61,7 +61,7 @@ static void test_unparsable_urdf(void **state)
     assert_non_null(f);
     fputs("<robot name=\"x\"><link name=", f);
     fclose(f);
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.urdf_path = path;
     expect_refused(&c, "URDF");
     remove(path);
@@ -71,7 +71,7 @@ static void test_urdf_lacking_a_joint(void **state)
 {
     (void)state;
     const char *path = "build/test/sim/renamed_joint.urdf";
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.urdf_path = path;
     /* The RH knee joint renamed. */
     write_edited_urdf(path, "\"rh_kfe_joint\" type=\"revolute\"", "\"rh_knee\" type=\"revolute\"");
@@ -85,7 +85,7 @@ static void test_urdf_lacking_a_joint(void **state)
 static void test_bad_config_values(void **state)
 {
     (void)state;
-    hyq_sim_config_t c;
+    world_options_t c;
     c = test_config(); c.physics_dt = 0.0;         expect_refused(&c, "physics_dt");
     c = test_config(); c.physics_dt = -1e-3;       expect_refused(&c, "physics_dt");
     c = test_config(); c.substeps = 0;             expect_refused(&c, "substeps");
@@ -98,7 +98,7 @@ static void test_bad_config_values(void **state)
 static void test_short_message_buffer_is_truncated(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.substeps = 0;
     char err[8];
     memset(err, 'x', sizeof err);
@@ -109,7 +109,7 @@ static void test_short_message_buffer_is_truncated(void **state)
 static void test_good_config_gives_empty_message(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     char err[64] = "stale";
     hyq_sim_t *s = hyq_sim_create(&c, err, sizeof err);
     assert_non_null(s);

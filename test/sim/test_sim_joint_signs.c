@@ -54,7 +54,7 @@ static void foot_in_trunk(const hyq_sim_t *s, const hyq_sim_state_t *st, int leg
 static void test_posed_feet_match_chain(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     const double pos[3] = {0.3, -0.2, 1.1}, rpy[3] = {0.15, -0.25, 0.6};
@@ -86,7 +86,7 @@ static void test_posed_feet_match_chain(void **state)
 static void test_standing_pose_check_values(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     hyq_sim_state_t st;
@@ -105,7 +105,7 @@ static void test_standing_pose_check_values(void **state)
 /* Trunk welded high up; PD holds q_ref for 1.5 s; returns the settled state. */
 static hyq_sim_t *hold_in_air(const double q_ref[HYQ_SIM_JOINTS], hyq_sim_state_t *st)
 {
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     double q0[HYQ_SIM_JOINTS];
@@ -166,7 +166,7 @@ static void test_front_knee_limits_are_negative(void **state)
     assert_true(kUpper[2] < 0.0 && kUpper[5] < 0.0);     /* front KFE, from the URDF */
     assert_true(kLower[8] > 0.0 && kLower[11] > 0.0);    /* hind KFE */
     for (int dir = -1; dir <= 1; dir += 2) {
-        hyq_sim_config_t c = test_config();
+        world_options_t c = test_config();
         hyq_sim_t *s = test_create(&c);
         assert_non_null(s);
         double q0[HYQ_SIM_JOINTS];

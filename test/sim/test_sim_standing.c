@@ -16,7 +16,7 @@
 static void test_starts_standing_on_the_ground(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     hyq_sim_state_t st;
@@ -43,7 +43,7 @@ static void test_starts_standing_on_the_ground(void **state)
 static void test_init_perturbation_is_seeded_and_bounded(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.init_perturb = 0.05;
     hyq_sim_t *a = test_create(&c), *b = test_create(&c);
     c.seed = 99;
@@ -76,7 +76,7 @@ static void test_init_perturbation_is_seeded_and_bounded(void **state)
 static void test_pd_stand_carries_the_weight(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     const double weight = hyq_sim_total_mass(s) * G;
@@ -123,7 +123,7 @@ static void test_pd_stand_carries_the_weight(void **state)
 static void test_trunk_force_unloads_the_feet(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     const double weight = hyq_sim_total_mass(s) * G;
@@ -146,7 +146,7 @@ static void test_trunk_force_unloads_the_feet(void **state)
 static void test_exact_solver_stands_too(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);
     hyq_sim_set_solver(s, 1, 0);

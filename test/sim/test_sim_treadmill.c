@@ -13,7 +13,7 @@
 /* Mean trunk x velocity over [2 s, 6 s] of PD standing. */
 static double mean_vx(double belt, double *vy_out)
 {
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.treadmill_speed = belt;
     hyq_sim_t *s = test_create(&c);
     assert_non_null(s);

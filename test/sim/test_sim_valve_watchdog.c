@@ -10,9 +10,9 @@
 static void test_silence_beyond_the_limit_gives_damping(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
-    hyq_sim_config_t d;
-    hyq_sim_config_default(&d);
+    world_options_t c = test_config();
+    world_options_t d;
+    world_options_rig(&d);
     c.valve_watchdog_ticks = d.valve_watchdog_ticks; /* the default, on */
     c.torque_bandwidth_hz = 0.0; /* ideal actuator: what the valves do shows at once */
     hyq_sim_t *s = test_create(&c);
@@ -52,7 +52,7 @@ static void test_silence_beyond_the_limit_gives_damping(void **state)
 static void test_watchdog_off_holds_the_last_command(void **state)
 {
     (void)state;
-    hyq_sim_config_t c = test_config();
+    world_options_t c = test_config();
     c.valve_watchdog_ticks = 0;
     c.torque_bandwidth_hz = 0.0;
     hyq_sim_t *s = test_create(&c);

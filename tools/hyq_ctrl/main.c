@@ -20,6 +20,7 @@
 #include "cli.h"
 #include "controller.h"
 #include "hal.h"
+#include "world.h"
 #include "hal_fault.h"
 #include "hyq_timing.h"
 #include "json_out.h"
@@ -104,8 +105,8 @@ int main(int argc, char **argv)
 {
     hyq_ctrl_config_t cfg;
     hyq_ctrl_config_default(&cfg);
-    hal_world_options_t world;
-    hal_world_options_default(&world);
+    world_options_t world;
+    world_options_default(&world);
 
     char root[PATH_MAX], default_urdf[PATH_MAX + 64];
     exe_dir(root, sizeof(root));

@@ -31,6 +31,7 @@
 #include "can/can_transport.h"
 #include "cli.h"
 #include "hal.h"
+#include "world.h"
 #include "hal_fault.h"
 #include "hyq_sim.h"
 #include "hyq_timing.h"
@@ -117,8 +118,8 @@ static void default_urdf(char *buf, size_t len)
 
 int main(int argc, char **argv)
 {
-    hal_world_options_t world;
-    hal_world_options_default(&world);
+    world_options_t world;
+    world_options_default(&world);
     static char urdf_buf[4200];
     default_urdf(urdf_buf, sizeof(urdf_buf));
     world.urdf_path = urdf_buf;
