@@ -13,6 +13,7 @@
 
 #include "fault_codes.h"
 #include "hyq_sim.h"
+#include "world.h"
 
 typedef struct {
     hyq_sim_t *sim;
@@ -46,21 +47,7 @@ static int ode_open(hal_t *h, const char *args, const world_options_t *w)
 static int ode_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
 {
     hal_ode_t *self = h->priv;
-    hyq_sim_state_t st;
-    hyq_sim_read(self->sim, &st);
-    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
-        out->q[j] = (float)st.q[j];
-        out->qd[j] = (float)st.qd[j];
-    }
-    for (int i = 0; i < HYQ_NUM_LEGS; i++)
-        out->grf[i] = (float)st.grf[i];
-    for (int k = 0; k < 3; k++) {
-        out->trunk_rpy[k] = (float)st.trunk_rpy[k];
-        out->trunk_omega[k] = (float)st.trunk_omega[k];
-    }
-    out->trunk_z = (float)st.trunk_pos[2];
-    out->trunk_zd = (float)st.trunk_vel[2];
-    out->fresh = HYQ_FRESH_ALL;
+    world_sense(self->sim, out);
     *now_us = self->tick * self->tick_us;
     return 0;
 }
@@ -68,12 +55,8 @@ static int ode_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
 static int ode_write_command(hal_t *h, const hyq_command_t *cmd)
 {
     hal_ode_t *self = h->priv;
-    if (cmd) { /* NULL: the command was lost; the valves keep the last one */
-        double tau[HYQ_NUM_JOINTS];
-        for (int j = 0; j < HYQ_NUM_JOINTS; j++)
-            tau[j] = cmd->tau[j];
-        hyq_sim_set_torque(self->sim, tau);
-    }
+    if (cmd) /* NULL: the command was lost; the valves keep the last one */
+        world_command(self->sim, cmd);
     hyq_sim_step_tick(self->sim);
     if (self->first_trip_tick < 0) {
         hyq_sim_state_t st;

@@ -41,3 +41,30 @@ hyq_sim_t *world_create_sim(const world_options_t *w, char *err, size_t errlen)
         snprintf(err, errlen, "simulator: %s", e);
     return sim;
 }
+
+void world_sense(const hyq_sim_t *sim, hyq_sensors_t *out)
+{
+    hyq_sim_state_t st;
+    hyq_sim_read(sim, &st);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+        out->q[j] = (float)st.q[j];
+        out->qd[j] = (float)st.qd[j];
+    }
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        out->grf[i] = (float)st.grf[i];
+    for (int k = 0; k < 3; k++) {
+        out->trunk_rpy[k] = (float)st.trunk_rpy[k];
+        out->trunk_omega[k] = (float)st.trunk_omega[k];
+    }
+    out->trunk_z = (float)st.trunk_pos[2];
+    out->trunk_zd = (float)st.trunk_vel[2];
+    out->fresh = HYQ_FRESH_ALL;
+}
+
+void world_command(hyq_sim_t *sim, const hyq_command_t *cmd)
+{
+    double tau[HYQ_NUM_JOINTS];
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+        tau[j] = (double)cmd->tau[j];
+    hyq_sim_set_torque(sim, tau);
+}

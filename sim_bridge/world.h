@@ -9,6 +9,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "hyq_types.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -41,6 +43,11 @@ void world_options_default(world_options_t *o);
 
 /* The simulator these options describe; NULL with a message in err. */
 struct hyq_sim *world_create_sim(const world_options_t *w, char *err, size_t errlen);
+/* What the robot's sensors report now, as the firmware reads it (float32,
+ * every group fresh): the one conversion, for the ode backend and the bus nodes. */
+void world_sense(const struct hyq_sim *sim, hyq_sensors_t *out);
+/* A firmware command to the simulator's valves (held until the next one). */
+void world_command(struct hyq_sim *sim, const hyq_command_t *cmd);
 
 #ifdef __cplusplus
 }

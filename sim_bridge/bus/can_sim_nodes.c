@@ -7,6 +7,7 @@
 
 #include "fault_codes.h"
 #include "hyq_sim.h"
+#include "world.h"
 
 int can_sim_nodes_init(can_sim_nodes_t *n, const world_options_t *w, char *err, size_t errlen)
 {
@@ -28,25 +29,6 @@ void can_sim_nodes_free(can_sim_nodes_t *n)
     n->sim = NULL;
 }
 
-void can_sim_nodes_sense(const can_sim_nodes_t *n, hyq_sensors_t *s)
-{
-    hyq_sim_state_t st;
-    hyq_sim_read(n->sim, &st);
-    for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
-        s->q[j] = (float)st.q[j];
-        s->qd[j] = (float)st.qd[j];
-    }
-    for (int i = 0; i < HYQ_NUM_LEGS; i++)
-        s->grf[i] = (float)st.grf[i];
-    for (int k = 0; k < 3; k++) {
-        s->trunk_rpy[k] = (float)st.trunk_rpy[k];
-        s->trunk_omega[k] = (float)st.trunk_omega[k];
-    }
-    s->trunk_z = (float)st.trunk_pos[2];
-    s->trunk_zd = (float)st.trunk_vel[2];
-    s->fresh = HYQ_FRESH_ALL;
-}
-
 static void set_all(can_sim_nodes_t *n, uint8_t state, uint8_t fault)
 {
     for (unsigned i = 1; i < HYQ_CAN_NUM_NODES; i++) {
@@ -64,10 +46,7 @@ static void apply_valves(can_sim_nodes_t *n)
         const double zero[HYQ_NUM_JOINTS] = { 0 };
         hyq_sim_set_torque(n->sim, zero);
     } else if (n->cmd_legs == (1u << HYQ_NUM_LEGS) - 1u) {
-        double tau[HYQ_NUM_JOINTS];
-        for (int k = 0; k < HYQ_NUM_JOINTS; k++)
-            tau[k] = (double)n->cmd.tau[k];
-        hyq_sim_set_torque(n->sim, tau);
+        world_command(n->sim, &n->cmd);
     } else {
         n->missed_commands++;
     }
@@ -155,7 +134,7 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
         valve_status(n);
     }
     hyq_sensors_t s;
-    can_sim_nodes_sense(n, &s);
+    world_sense(n->sim, &s);
     hyq_can_make_sensors(&n->ep, &s, out);
     int k = HYQ_CAN_SENSOR_FRAMES;
     const unsigned hb = tick % HYQ_CAN_HEARTBEAT_TICKS;

@@ -54,7 +54,5 @@ void can_sim_nodes_free(can_sim_nodes_t *n);
 /* Handles one received frame; writes at most CAN_SIM_MAX_REPLY frames into
  * out and returns how many to send. */
 int  can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_can_frame_t *out);
-/* Reads the simulator into the sensor struct, as hal_ode does. */
-void can_sim_nodes_sense(const can_sim_nodes_t *n, hyq_sensors_t *s);
 
 #endif
