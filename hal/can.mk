@@ -54,7 +54,8 @@ hyq_ctrl: $(CAN_OBJS)
 $(BUILD)/tools/hyq_sim/main.o: tools/hyq_sim/main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h tools/common/cli.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
-HYQ_SIM_DEPS := $(BUILD)/tools/hyq_sim/main.o $(BUILD)/tools/common/cli.o $(BUILD)/hal/hal_registry.o \
+HYQ_SIM_DEPS := $(BUILD)/tools/hyq_sim/main.o $(BUILD)/tools/common/cli.o $(BUILD)/tools/common/json_out.o \
+                $(BUILD)/tools/common/program.o $(BUILD)/tools/common/world_cli.o $(BUILD)/hal/hal_registry.o \
                 $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
 hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	$(CXX) $(LDFLAGS) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm

@@ -20,7 +20,7 @@ FUZZ_TARGETS := csv cli lcm_tick urdf $(FUZZ_EXTRA_TARGETS)
 $(FUZZ_DIR)/fuzz_csv: test/fuzz/fuzz_csv.c tools/hyq_elm/csv_reader.c tools/hyq_elm/csv_reader.h
 	@mkdir -p $(dir $@)
 	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) -o $@
-$(FUZZ_DIR)/fuzz_cli: test/fuzz/fuzz_cli.c tools/common/cli.c tools/common/cli.h
+$(FUZZ_DIR)/fuzz_cli: test/fuzz/fuzz_cli.c tools/common/cli.c tools/common/json_out.c tools/common/cli.h
 	@mkdir -p $(dir $@)
 	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) -o $@
 $(FUZZ_DIR)/fuzz_lcm_tick: test/fuzz/fuzz_lcm_tick.c $(GEN)/lcm/.ok

@@ -28,11 +28,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int flag = 0, choice = 0;
     const char *str = "x";
     const cli_option_t opts[] = {
-        { "speed", CLI_DOUBLE, &d, 0.0, 1.0, NULL, "", NULL },
-        { "seed", CLI_UINT, &u, 1, 1000, NULL, "", NULL },
-        { "quiet", CLI_FLAG, &flag, 0, 0, NULL, "", NULL },
-        { "stance", CLI_CHOICE, &choice, 0, 0, "pse|rse", "", NULL },
-        { "out", CLI_STRING, &str, 0, 0, NULL, "", NULL },
+        { "speed", CLI_DOUBLE, &d, 0.0, 1.0, NULL, "", NULL, NULL, 0, NULL },
+        { "seed", CLI_UINT, &u, 1, 1000, NULL, "", NULL, NULL, 0, NULL },
+        { "quiet", CLI_FLAG, &flag, 0, 0, NULL, "", NULL, NULL, 0, NULL },
+        { "stance", CLI_CHOICE, &choice, 0, 0, "pse|rse", "", NULL, NULL, 0, NULL },
+        { "out", CLI_STRING, &str, 0, 0, NULL, "", NULL, NULL, 0, NULL },
     };
     char err[512] = "";
     int rc = cli_parse(argc, argv, opts, 5, err, sizeof(err));

@@ -118,10 +118,11 @@ static int set_value(const cli_option_t *o, const char *raw, char *err, size_t e
 
 int cli_parse(int argc, char **argv, const cli_option_t *opts, size_t n, char *err, size_t errlen)
 {
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0)
+            return 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
-            return 1;
         if (strncmp(a, "--", 2) != 0) {
             char shown[128];
             snprintf(err, errlen, "unexpected argument '%s' (options start with --)",
@@ -161,17 +162,81 @@ int cli_parse(int argc, char **argv, const cli_option_t *opts, size_t n, char *e
     return 0;
 }
 
+/* The n-th name of "a|b|c" into buf. */
+static const char *choice_name(const char *choices, int idx, char *buf, size_t len)
+{
+    const char *p = choices;
+    for (int i = 0; i < idx && p; i++) {
+        p = strchr(p, '|');
+        p = p ? p + 1 : NULL;
+    }
+    if (!p)
+        return "?";
+    const char *bar = strchr(p, '|');
+    snprintf(buf, len, "%.*s", (int)(bar ? (size_t)(bar - p) : strlen(p)), p);
+    return buf;
+}
+
+/* The option's current value as --help shows it; NULL: nothing to show. */
+static const char *value_text(const cli_option_t *o, char *buf, size_t len)
+{
+    if (o->default_text)
+        return o->default_text[0] ? o->default_text : NULL;
+    switch (o->kind) {
+    case CLI_DOUBLE: snprintf(buf, len, "%g", *(const double *)o->dest); return buf;
+    case CLI_UINT: snprintf(buf, len, "%llu", (unsigned long long)*(const uint64_t *)o->dest); return buf;
+    case CLI_CHOICE: return choice_name(o->choices, *(const int *)o->dest, buf, len);
+    case CLI_STRING: return *(const char *const *)o->dest;
+    case CLI_FLAG:
+    case CLI_LIST: return NULL;
+    }
+    return NULL;
+}
+
 void cli_usage(FILE *out, const char *prog, const char *summary, const cli_option_t *opts, size_t n)
 {
     fprintf(out, "usage: %s [options]\n%s\n\noptions:\n", prog, summary);
     for (size_t i = 0; i < n; i++) {
-        char left[64];
+        char left[64], val[96];
         const char *arg = opts[i].kind == CLI_FLAG     ? ""
                           : opts[i].kind == CLI_CHOICE ? opts[i].choices
                           : opts[i].kind == CLI_STRING || opts[i].kind == CLI_LIST ? "STR"
                                                        : "N";
         snprintf(left, sizeof(left), "--%s%s%s", opts[i].name, *arg ? "=" : "", arg);
-        fprintf(out, "  %-24s %s\n", left, opts[i].help);
+        const char *def = value_text(&opts[i], val, sizeof(val));
+        fprintf(out, "  %-24s %s%s%s%s\n", left, opts[i].help, def ? " (default " : "", def ? def : "", def ? ")" : "");
     }
     fprintf(out, "  %-24s %s\n", "--help", "this text");
+}
+
+void cli_echo_json(json_out_t *j, const cli_option_t *opts, size_t n, int summary_only)
+{
+    for (size_t i = 0; i < n; i++) {
+        const cli_option_t *o = &opts[i];
+        if (!o->json || (summary_only && !o->summary))
+            continue;
+        char buf[96];
+        switch (o->kind) {
+        case CLI_DOUBLE: json_number(j, o->json, *(const double *)o->dest); break;
+        case CLI_UINT: json_int(j, o->json, (long long)*(const uint64_t *)o->dest); break;
+        case CLI_CHOICE: json_string(j, o->json, choice_name(o->choices, *(const int *)o->dest, buf, sizeof(buf))); break;
+        case CLI_FLAG: json_bool(j, o->json, *(const int *)o->dest); break;
+        case CLI_STRING: {
+            const char *v = *(const char *const *)o->dest;
+            if (v)
+                json_string(j, o->json, v);
+            else
+                json_null(j, o->json);
+            break;
+        }
+        case CLI_LIST: {
+            const cli_list_t *l = o->dest;
+            json_begin_array(j, o->json);
+            for (int k = 0; k < l->n; k++)
+                json_string(j, NULL, l->items[k]);
+            json_end_array(j);
+            break;
+        }
+        }
+    }
 }

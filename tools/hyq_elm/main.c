@@ -3,6 +3,7 @@
  *
  *   ./hyq_elm --train-until=SECONDS [--hidden=N] [--taps=M] [--alpha=A] [--seed=S]
  *             [--input-mode=grf|grf-binary] [--bias=B] < in.csv > out.csv
+ *   (options: the network rows shared with hyq_ctrl, tools/common/net_cli.h)
  *
  * in.csv: header, columns t,u0..u3,y0..y15 (time [s], 4 GRFs [N], 16 targets in
  * the order of firmware/elm.h), one row per tick.  Rows with t < SECONDS train
@@ -18,21 +19,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "csv_reader.h"
 #include "elm.h"
+#include "net_cli.h"
 
-static const char usage[] =
-    "usage: hyq_elm --train-until=SECONDS [--hidden=N] [--taps=M] [--alpha=A] [--seed=S]\n"
-    "               [--input-mode=grf|grf-binary] [--bias=B] < in.csv > out.csv\n"
+static const char summary[] =
+    "Trains and runs the firmware ELM offline on recorded data:\n"
+    "  hyq_elm --train-until=SECONDS [options] < in.csv > out.csv\n"
     "  in.csv   header + columns t,u0..u3 (GRF [N]),y0..y15 (targets), one row per tick\n"
     "  out.csv  t,yhat0..yhat15; trains on rows with t < SECONDS, predicts on all rows\n"
-    "  --hidden=N       hidden tanh units, 1..%d (default 80)\n"
-    "  --taps=M         time-buffer length, 1..%d (default 80)\n"
-    "  --alpha=A        RLS P0 = I/A, A > 0 (default 1)\n"
-    "  --seed=S         seed of the random input weights, 0..4294967295 (default 12)\n"
-    "  --input-mode=grf|grf-binary  raw GRFs (paper) or 11-sample mean > 60 N (robot code)\n"
-    "  --bias=B         constant bias input (default 0; 0.5 with grf-binary)\n"
-    "  NRMSE of the rows with t >= SECONDS is printed on stderr.\n";
+    "  NRMSE of the rows with t >= SECONDS is printed on stderr.";
 
 static elm_t net;                 /* ~125 kB: not on the stack */
 
@@ -44,87 +41,41 @@ static int die(const char *fmt, const char *a, const char *b)
     return 2;
 }
 
-static int parse_long(const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (*s == '\0' || *end != '\0' || errno || v < lo || v > hi) return -1;
-    *out = v;
-    return 0;
-}
-
-static int parse_double(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*s == '\0' || *end != '\0' || errno || !isfinite(v)) return -1;
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     elm_config_t cfg;
     elm_config_default(&cfg);
-    double train_until = NAN, bias = NAN;
-    char msg[64];
-
-    for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
-            printf(usage, ELM_MAX_HIDDEN, ELM_MAX_TAPS);
-            return 0;
-        }
-        const char *eq = strchr(arg, '=');
-        if (strncmp(arg, "--", 2) != 0 || !eq)
-            return die("unknown option or missing =VALUE: '%s'%s (see --help)", arg, "");
-        size_t klen = (size_t)(eq - arg);
-        const char *val = eq + 1;
-        long l;
-        double d;
-#define KEY(k) (klen == strlen(k) && strncmp(arg, k, klen) == 0)
-        if (KEY("--train-until")) {
-            if (parse_double(val, &d) || d < 0.0)
-                return die("invalid value for --train-until: '%s'%s (expected seconds >= 0)", val, "");
-            train_until = d;
-        } else if (KEY("--hidden")) {
-            snprintf(msg, sizeof msg, " (expected an integer 1..%d)", ELM_MAX_HIDDEN);
-            if (parse_long(val, 1, ELM_MAX_HIDDEN, &l))
-                return die("invalid value for --hidden: '%s'%s", val, msg);
-            cfg.hidden = (int)l;
-        } else if (KEY("--taps")) {
-            snprintf(msg, sizeof msg, " (expected an integer 1..%d)", ELM_MAX_TAPS);
-            if (parse_long(val, 1, ELM_MAX_TAPS, &l))
-                return die("invalid value for --taps: '%s'%s", val, msg);
-            cfg.taps = (int)l;
-        } else if (KEY("--alpha")) {
-            if (parse_double(val, &d) || !(d > 0.0) || !isfinite((float)d) || (float)d == 0.0f)
-                return die("invalid value for --alpha: '%s'%s (expected a number > 0)", val, "");
-            cfg.alpha = (float)d;
-        } else if (KEY("--seed")) {
-            if (parse_long(val, 0, 4294967295L, &l))
-                return die("invalid value for --seed: '%s'%s (expected an integer 0..4294967295)", val, "");
-            cfg.seed = (uint32_t)l;
-        } else if (KEY("--input-mode")) {
-            if (strcmp(val, "grf") == 0) cfg.input_mode = ELM_INPUT_GRF;
-            else if (strcmp(val, "grf-binary") == 0) cfg.input_mode = ELM_INPUT_GRF_BINARY;
-            else return die("invalid value for --input-mode: '%s'%s (expected grf or grf-binary)", val, "");
-        } else if (KEY("--bias")) {
-            if (parse_double(val, &d))
-                return die("invalid value for --bias: '%s'%s (expected a number)", val, "");
-            bias = d;
-        } else {
-            char key[64];
-            snprintf(key, sizeof key, "%.*s", (int)(klen < 60 ? klen : 60), arg);
-            return die("unknown option '%s'%s (see --help)", key, "");
-        }
-#undef KEY
+    double train_until = 0.0, bias = 0.0, alpha = cfg.alpha;
+    uint64_t hidden = (uint64_t)cfg.hidden, taps = (uint64_t)cfg.taps, seed = cfg.seed;
+    int input_mode = (int)cfg.input_mode, seen_train_until = 0, seen_bias = 0;
+    const cli_option_t opts[] = {
+        { "train-until", CLI_DOUBLE, &train_until, 0.0, 1e9, NULL, "train on the rows before this time [s] (required)",
+          &seen_train_until, NULL, 0, "" },
+        NET_OPT_HIDDEN(&hidden),
+        NET_OPT_TAPS(&taps),
+        NET_OPT_ALPHA(&alpha),
+        NET_OPT_SEED("seed", &seed),
+        NET_OPT_INPUT_MODE(&input_mode),
+        { "bias", CLI_DOUBLE, &bias, -1e9, 1e9, NULL, "constant bias input", &seen_bias, NULL, 0,
+          "0; 0.5 with --input-mode=grf-binary" },
+    };
+    const size_t nopts = sizeof(opts) / sizeof(opts[0]);
+    char err[512];
+    const int rc = cli_parse(argc, argv, opts, nopts, err, sizeof(err));
+    if (rc == 1) {
+        cli_usage(stdout, "hyq_elm", summary, opts, nopts);
+        return 0;
     }
-    if (isnan(train_until))
+    if (rc < 0)
+        return die("%s%s", err, "");
+    if (!seen_train_until)
         return die("missing required option --train-until=SECONDS%s%s", "", "");
-    cfg.bias = !isnan(bias) ? (float)bias : (cfg.input_mode == ELM_INPUT_GRF_BINARY ? 0.5f : 0.0f);
+    cfg.hidden = (int)hidden;
+    cfg.taps = (int)taps;
+    cfg.alpha = (float)alpha;
+    cfg.seed = (uint32_t)seed;
+    cfg.input_mode = (elm_input_mode_t)input_mode;
+    cfg.bias = seen_bias ? (float)bias : (cfg.input_mode == ELM_INPUT_GRF_BINARY ? 0.5f : 0.0f);
     if (elm_init(&net, &cfg) != 0)
         return die("invalid network configuration%s%s", "", "");
 
@@ -132,7 +83,6 @@ int main(int argc, char **argv)
         "t", "u0", "u1", "u2", "u3", "y0", "y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8",
         "y9", "y10", "y11", "y12", "y13", "y14", "y15"};
     csv_table_t tab;
-    char err[160];
     if (csv_read(stdin, cols, 21, &tab, err, sizeof err) != 0)
         return die("stdin %s%s", err, "");
 

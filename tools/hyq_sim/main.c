@@ -30,6 +30,8 @@
 #include "bus/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "cli.h"
+#include "program.h"
+#include "world_cli.h"
 #include "hal.h"
 #include "world.h"
 #include "hal_fault.h"
@@ -100,51 +102,38 @@ static int send_all(can_transport_t *t, const hyq_can_frame_t *fr, int n, double
     return 0;
 }
 
-/* The robot model next to this executable (the repository root), as hyq_ctrl does. */
-static void default_urdf(char *buf, size_t len)
-{
-    char exe[4096];
-    ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-    if (n <= 0) {
-        snprintf(buf, len, "sim_bridge/model/hyq.urdf");
-        return;
-    }
-    exe[n] = '\0';
-    char *slash = strrchr(exe, '/');
-    if (slash)
-        *slash = '\0';
-    snprintf(buf, len, "%s/sim_bridge/model/hyq.urdf", exe);
-}
-
 int main(int argc, char **argv)
 {
     world_options_t world;
     world_options_default(&world);
     static char urdf_buf[4200];
-    default_urdf(urdf_buf, sizeof(urdf_buf));
+    program_path(urdf_buf, sizeof(urdf_buf), "sim_bridge/model/hyq.urdf");
     world.urdf_path = urdf_buf;
     const char *bus = NULL, *stats_path = NULL;
-    const char *urdf = world.urdf_path;
-    uint64_t seed = world.seed;
-    double speed = 0.0, grf_noise = world.grf_noise_std, physics_dt = world.physics_dt;
     double idle_timeout = 5.0, start_timeout = 60.0;
     int realtime = 0, quiet = 0;
     uint64_t spin_us = 0;
     cli_list_t fault_args = { { 0 }, 0 };
     const cli_option_t opts[] = {
-        { "bus", CLI_STRING, &bus, 0, 0, NULL, "can:IFACE, e.g. can:vcan0 (required)", NULL },
-        { "realtime", CLI_FLAG, &realtime, 0, 0, NULL, "pace the answers at the control rate of the wall clock; report rate and jitter", NULL },
-        { "seed", CLI_UINT, &seed, 0, 9007199254740991.0, NULL, "seed of the sensor noise and initial perturbation (default 1)", NULL },
-        { "speed", CLI_DOUBLE, &speed, 0.0, 1.0, NULL, "treadmill speed [m/s] (default 0)", NULL },
-        { "grf-noise", CLI_DOUBLE, &grf_noise, 0.0, 1000.0, NULL, "load-cell noise std [N] (default 5)", NULL },
-        { "physics-dt", CLI_DOUBLE, &physics_dt, 1e-4, HYQ_TICK_S, NULL, "physics step [s], must divide the control tick (default 0.001)", NULL },
-        { "urdf", CLI_STRING, &urdf, 0, 0, NULL, "robot model (default sim_bridge/model/hyq.urdf)", NULL },
-        { "idle-timeout", CLI_DOUBLE, &idle_timeout, 0.01, 3600.0, NULL, "exit 3 when the controller is silent this long [s] (default 5)", NULL },
-        { "start-timeout", CLI_DOUBLE, &start_timeout, 0.01, 3600.0, NULL, "exit 3 when no controller appears within [s] (default 60)", NULL },
-        { "spin", CLI_UINT, &spin_us, 0, 1e6, NULL, "busy-poll this long [us] before sleeping on the socket (default 0)", NULL },
-        { "stats", CLI_STRING, &stats_path, 0, 0, NULL, "write the bus and timing statistics as JSON here", NULL },
-        { "quiet", CLI_FLAG, &quiet, 0, 0, NULL, "no report on stderr", NULL },
-        { "fault", CLI_LIST, &fault_args, 0, 0, NULL, "corrupt:PROB, drop:PROB, dup:PROB (outgoing frames) or kill-sim:AT, repeatable", NULL },
+        { "bus", CLI_STRING, &bus, 0, 0, NULL, "can:IFACE, e.g. can:vcan0 (required)", NULL, NULL, 0, NULL },
+        { "realtime", CLI_FLAG, &realtime, 0, 0, NULL,
+          "pace the answers at the control rate of the wall clock; report rate and jitter", NULL, NULL, 0, NULL },
+        WORLD_OPT_SEED(&world),
+        WORLD_OPT_SPEED(&world),
+        WORLD_OPT_GRF_NOISE(&world),
+        WORLD_OPT_PHYSICS_DT(&world),
+        WORLD_OPT_URDF(&world),
+        { "idle-timeout", CLI_DOUBLE, &idle_timeout, 0.01, 3600.0, NULL,
+          "exit 3 when the controller is silent this long [s]", NULL, NULL, 0, NULL },
+        { "start-timeout", CLI_DOUBLE, &start_timeout, 0.01, 3600.0, NULL,
+          "exit 3 when no controller appears within [s]", NULL, NULL, 0, NULL },
+        { "spin", CLI_UINT, &spin_us, 0, 1e6, NULL, "busy-poll this long [us] before sleeping on the socket", NULL,
+          NULL, 0, NULL },
+        { "stats", CLI_STRING, &stats_path, 0, 0, NULL, "write the bus and timing statistics as JSON here", NULL,
+          NULL, 0, "none" },
+        { "quiet", CLI_FLAG, &quiet, 0, 0, NULL, "no report on stderr", NULL, NULL, 0, NULL },
+        { "fault", CLI_LIST, &fault_args, 0, 0, NULL,
+          "corrupt:PROB, drop:PROB, dup:PROB (outgoing frames) or kill-sim:AT, repeatable", NULL, NULL, 0, NULL },
     };
     const size_t nopts = sizeof(opts) / sizeof(opts[0]);
     char err[512];
@@ -161,14 +150,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_sim: --bus=can:IFACE is required (e.g. --bus=can:vcan0)\n");
         return 2;
     }
-    const double substeps_f = HYQ_TICK_S / physics_dt;
-    if (fabs(substeps_f - round(substeps_f)) > 1e-6) {
-        fprintf(stderr, "hyq_sim: --physics-dt: %g does not divide the %g s control tick\n", physics_dt, HYQ_TICK_S);
+    if (world_cli_finish(&world, err, sizeof(err)) != 0) {
+        fprintf(stderr, "hyq_sim: %s\n", err);
         return 2;
     }
     /* the same injector as the controller's bus backends, on this side's frames */
     can_ff_t ff;
-    can_ff_init(&ff, seed ^ 0x73696dull); /* "sim": a stream apart from the controller's */
+    can_ff_init(&ff, world.seed ^ 0x73696dull); /* "sim": a stream apart from the controller's */
     for (int i = 0; i < fault_args.n; i++) {
         hal_fault_spec_t fs;
         if (hal_fault_parse(fault_args.items[i], &fs, err, sizeof(err)) != 0) {
@@ -181,20 +169,11 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    world.urdf_path = urdf;
-    world.seed = seed;
-    world.treadmill_speed = speed;
-    world.grf_noise_std = grf_noise;
-    world.physics_dt = physics_dt;
-    world.substeps = (int)lround(substeps_f);
 
     /* the world first: a bad --urdf is bad input, whatever the bus */
     static can_sim_nodes_t nodes; /* the simulator handle and the E2E state */
     if (can_sim_nodes_init(&nodes, &world, err, sizeof(err)) != 0) {
-        for (char *c = err; *c; c++) /* one line, whatever the model loader said */
-            if (*c == '\n' || *c == '\r')
-                *c = ' ';
-        fprintf(stderr, "hyq_sim: --urdf=%s: %s\n", urdf, err);
+        fprintf(stderr, "hyq_sim: --urdf=%s: %s\n", world.urdf_path, program_one_line(err)); /* whatever the model loader said */
         return 2;
     }
     can_transport_t tr;

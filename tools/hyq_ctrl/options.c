@@ -1,0 +1,162 @@
+/* options.c - hyq_ctrl's option table and what it turns into (see options.h). */
+#include "options.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "hal.h"
+#include "hyq_timing.h"
+#include "net_cli.h"
+#include "program.h"
+#include "world_cli.h"
+
+/* The defaults: the firmware's configuration and the trial's world, in the
+ * command line's units. */
+static void set_defaults(ctrl_options_t *o)
+{
+    memset(o, 0, sizeof(*o));
+    hyq_ctrl_config_default(&o->cfg);
+    world_options_default(&o->world);
+    program_path(o->urdf, sizeof(o->urdf), "sim_bridge/model/hyq.urdf");
+    o->world.urdf_path = o->urdf;
+    o->hal_spec = "ode";
+    o->out_dir = "out";
+    const hyq_ctrl_config_t *c = &o->cfg;
+    o->cl.mode = (int)c->mode;
+    o->cl.stance = (int)c->stance;
+    o->cl.train_s = c->schedule.train_ticks / (double)HYQ_TICK_HZ;
+    o->cl.closing_s = c->schedule.closing_ticks / (double)HYQ_TICK_HZ;
+    o->cl.test_s = c->schedule.test_ticks / (double)HYQ_TICK_HZ;
+    o->cl.delay_at_s = c->delay_start_tick / (double)HYQ_TICK_HZ;
+    o->cl.delay_for_s = c->delay_len_ticks / (double)HYQ_TICK_HZ;
+    o->cl.delay_ticks = c->delay_ticks;
+    o->cl.freq_hz = c->trot.freq_hz;
+    o->cl.hidden = (uint64_t)c->elm.hidden;
+    o->cl.taps = (uint64_t)c->elm.taps;
+    o->cl.alpha = c->elm.alpha;
+    o->cl.net_seed = c->elm.seed;
+    o->cl.input_mode = (int)c->elm.input_mode;
+    o->cl.trunk_mass = c->trunk.mass;
+    o->duration_s = o->cl.train_s + o->cl.closing_s + o->cl.test_s;
+}
+
+/* The table, in the order of the options record (the trial log's HYQ_TRIAL
+ * event); the rows marked summary also head summary.json. */
+static size_t build_table(ctrl_options_t *o, cli_option_t *t)
+{
+    const cli_option_t rows[] = {
+        { "hal", CLI_STRING, &o->hal_spec, 0, 0, NULL, "HAL backend NAME[:ARGS], listed below", NULL, "hal", 1, NULL },
+        { "mode", CLI_CHOICE, &o->cl.mode, 0, 0, "target|trial",
+          "target: the reference controller only; trial: the paper's trial", NULL, "mode", 1, NULL },
+        { "stance", CLI_CHOICE, &o->cl.stance, 0, 0, "pse|rse", "stance estimator for the trunk controller", NULL,
+          "stance", 1, NULL },
+        WORLD_OPT_SEED(&o->world),
+        WORLD_OPT_SPEED(&o->world),
+        { "duration", CLI_DOUBLE, &o->duration_s, HYQ_TICK_S, 1e6, NULL,
+          "trial length [s]; in trial mode train + closing + test unless given", &o->cl.seen_duration, "duration_s",
+          1, NULL },
+        { "train", CLI_DOUBLE, &o->cl.train_s, 0.0, 1e5, NULL, "training phase [s]", NULL, "train_s", 0, NULL },
+        { "closing", CLI_DOUBLE, &o->cl.closing_s, 0.0, 1e5, NULL, "closing phase [s]", NULL, "closing_s", 0, NULL },
+        { "test", CLI_DOUBLE, &o->cl.test_s, 0.0, 1e5, NULL, "testing phase [s]", NULL, "test_s", 0, NULL },
+        { "delay-at", CLI_DOUBLE, &o->cl.delay_at_s, 0.0, 1e6, NULL, "disturbance start [s]", NULL, "delay_at_s", 0,
+          NULL },
+        { "delay-ticks", CLI_UINT, &o->cl.delay_ticks, 0, DELAY_MAX_TICKS - 1, NULL,
+          "disturbance delay [control ticks], 0 = off", NULL, "delay_ticks", 0, NULL },
+        { "delay-for", CLI_DOUBLE, &o->cl.delay_for_s, 0.0, 1e6, NULL, "disturbance duration [s]", NULL,
+          "delay_for_s", 0, NULL },
+        { "freq", CLI_DOUBLE, &o->cl.freq_hz, 0.5, 3.0, NULL, "trot frequency [Hz]", NULL, "freq_hz", 0, NULL },
+        NET_OPT_HIDDEN(&o->cl.hidden),
+        NET_OPT_TAPS(&o->cl.taps),
+        NET_OPT_ALPHA(&o->cl.alpha),
+        NET_OPT_INPUT_MODE(&o->cl.input_mode),
+        NET_OPT_SEED("net-seed", &o->cl.net_seed),
+        WORLD_OPT_GRF_NOISE(&o->world),
+        { "trunk-mass", CLI_DOUBLE, &o->cl.trunk_mass, 1.0, 500.0, NULL,
+          "mass the trunk controller compensates [kg]", NULL, "trunk_mass_kg", 0, "the URDF's total mass" },
+        WORLD_OPT_PHYSICS_DT(&o->world),
+        /* not part of the trial's record */
+        { "out", CLI_STRING, &o->out_dir, 0, 0, NULL, "output directory", NULL, NULL, 0, NULL },
+        { "quiet", CLI_FLAG, &o->quiet, 0, 0, NULL, "no progress bar, no report", NULL, NULL, 0, NULL },
+        { "no-plots", CLI_FLAG, &o->no_plots, 0, 0, NULL, "do not draw the figures", NULL, NULL, 0, NULL },
+        { "fault", CLI_LIST, &o->fault_args, 0, 0, NULL, "inject a fault KIND:ARGS, repeatable (docs/faults.md)",
+          NULL, NULL, 0, NULL },
+        WORLD_OPT_URDF(&o->world),
+        { "lcm-url", CLI_STRING, &o->lcm_url, 0, 0, NULL,
+          "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0", NULL, NULL, 0,
+          "off" },
+    };
+    const size_t n = sizeof(rows) / sizeof(rows[0]);
+    _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");
+    memcpy(t, rows, sizeof(rows));
+    return n;
+}
+
+static void usage(const ctrl_options_t *o)
+{
+    cli_usage(stdout, "hyq_ctrl",
+              "Runs the HyQ reflex-network controller for one trial and writes summary.json,\n"
+              "trial.lcmlog and figures into --out.",
+              o->table, o->n_table);
+    char list[1024];
+    hal_list(list, sizeof(list));
+    printf("\nHAL backends:\n%s", list);
+}
+
+/* The command line's values into the controller's configuration: seconds to
+ * ticks, here and only here.  0, or -1 with a message. */
+static int finish(ctrl_options_t *o, char *err, size_t errlen)
+{
+    if (world_cli_finish(&o->world, err, errlen) != 0)
+        return -1;
+    if (!o->cl.seen_duration && o->cl.mode == CTRL_MODE_TRIAL)
+        o->duration_s = o->cl.train_s + o->cl.closing_s + o->cl.test_s;
+    if (o->cl.mode == CTRL_MODE_TRIAL && o->duration_s <= 0.0) {
+        snprintf(err, errlen, "--train + --closing + --test is 0: nothing to run");
+        return -1;
+    }
+    hyq_ctrl_config_t *c = &o->cfg;
+    c->mode = (ctrl_mode_t)o->cl.mode;
+    c->stance = (ctrl_stance_t)o->cl.stance;
+    c->schedule.train_ticks = (uint32_t)lround(o->cl.train_s * HYQ_TICK_HZ);
+    c->schedule.closing_ticks = (uint32_t)lround(o->cl.closing_s * HYQ_TICK_HZ);
+    c->schedule.test_ticks = (uint32_t)lround(o->cl.test_s * HYQ_TICK_HZ);
+    c->delay_start_tick = (uint32_t)lround(o->cl.delay_at_s * HYQ_TICK_HZ);
+    c->delay_len_ticks = (uint32_t)lround(o->cl.delay_for_s * HYQ_TICK_HZ);
+    c->delay_ticks = (uint32_t)o->cl.delay_ticks;
+    c->trot.freq_hz = (float)o->cl.freq_hz;
+    c->trot.speed = (float)o->world.treadmill_speed; /* trot against the belt */
+    c->trunk.mass = (float)o->cl.trunk_mass;
+    c->elm.hidden = (int)o->cl.hidden;
+    c->elm.taps = (int)o->cl.taps;
+    c->elm.alpha = (float)o->cl.alpha;
+    c->elm.seed = (uint32_t)o->cl.net_seed;
+    c->elm.input_mode = (elm_input_mode_t)o->cl.input_mode;
+    for (int i = 0; i < o->fault_args.n; i++)
+        if (hal_fault_parse(o->fault_args.items[i], &o->faults[i], err, errlen) != 0)
+            return -1;
+    o->n_faults = o->fault_args.n;
+    return 0;
+}
+
+int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv)
+{
+    set_defaults(o);
+    o->n_table = build_table(o, o->table);
+    char err[512];
+    const int rc = cli_parse(argc, argv, o->table, o->n_table, err, sizeof(err));
+    if (rc == 1) {
+        usage(o);
+        return 1;
+    }
+    if (rc < 0 || finish(o, err, sizeof(err)) != 0) {
+        fprintf(stderr, "hyq_ctrl: %s\n", err);
+        return 2;
+    }
+    return 0;
+}
+
+void ctrl_options_json(json_out_t *j, const ctrl_options_t *o, int summary_only)
+{
+    cli_echo_json(j, o->table, o->n_table, summary_only);
+}
