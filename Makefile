@@ -92,10 +92,11 @@ $(GEN)/hyq_robot_params.h: $(URDF) tools/hyqtools/gen_robot_params.py
 	python3 tools/hyqtools/gen_robot_params.py $(URDF) $@
 
 LCM_TYPES := $(wildcard hal/lcmtypes/*.lcm)
-$(GEN)/lcm/.ok: $(LCM_TYPES) $(BUILD)/.deps-ok
+$(GEN)/lcm/.ok: $(LCM_TYPES) tools/hyqtools/lcm_schema.py $(BUILD)/.deps-ok
 	@rm -rf $(GEN)/lcm && mkdir -p $(GEN)/lcm/py
 	lcm-gen -c --c-cpath $(GEN)/lcm --c-hpath $(GEN)/lcm $(LCM_TYPES)
 	lcm-gen -p --ppath $(GEN)/lcm/py $(LCM_TYPES)
+	python3 tools/hyqtools/lcm_schema.py hal/lcmtypes/hyq_tick_t.lcm $(GEN)/lcm/hyq_tick_record.h
 	@touch $@
 LCM_C_SRCS = $(wildcard $(GEN)/lcm/*.c)
 

@@ -26,6 +26,7 @@
 #include "options.h"
 #include "program.h"
 #include "progress.h"
+#include "tick_record.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
 #include "trial_summary.h"
@@ -156,36 +157,7 @@ int main(int argc, char **argv)
             hal.ops->ground_truth(&hal, pos, rpy);
         const double t = tick * dt;
 
-        memset(&rec, 0, sizeof(rec));
-        rec.tick = (int64_t)tick;
-        rec.t = t;
-        rec.phase = (int8_t)tel->phase;
-        rec.trained = (int8_t)tel->trained;
-        rec.net_drives = (int8_t)tel->net_drives;
-        rec.delay_active = (int8_t)tel->delay_active;
-        rec.safe_mode = (int8_t)tel->safe_mode;
-        rec.fault = tel->fault;
-        memcpy(rec.q, sensors.q, sizeof(rec.q));
-        memcpy(rec.qd, sensors.qd, sizeof(rec.qd));
-        memcpy(rec.q_des, tel->q_des, sizeof(rec.q_des));
-        memcpy(rec.qd_des, tel->qd_des, sizeof(rec.qd_des));
-        memcpy(rec.q_target, tel->q_target, sizeof(rec.q_target));
-        memcpy(rec.qd_target, tel->qd_target, sizeof(rec.qd_target));
-        memcpy(rec.y_pred, tel->y_pred, sizeof(rec.y_pred));
-        memcpy(rec.tau, tel->tau, sizeof(rec.tau));
-        memcpy(rec.tau_s, tel->tau_s, sizeof(rec.tau_s));
-        memcpy(rec.grf, sensors.grf, sizeof(rec.grf));
-        for (int i = 0; i < HYQ_NUM_LEGS; i++) {
-            rec.stance[i] = (int8_t)tel->stance[i];
-            rec.stance_pse[i] = (int8_t)tel->stance_pse[i];
-            rec.stance_rse[i] = (int8_t)tel->stance_rse[i];
-        }
-        for (int k = 0; k < 3; k++) {
-            rec.trunk_pos[k] = (float)pos[k];
-            rec.trunk_rpy[k] = (float)rpy[k];
-        }
-        rec.nrmse = tel->nrmse;
-        rec.nrmse_avg = tel->nrmse_avg;
+        tick_record(&rec, tick, tel, &sensors, pos, rpy);
         trial_log_tick(log, (int64_t)llround(t * 1e6), &rec);
         if (tele)
             lcm_telemetry_tick(tele, &rec);

@@ -18,7 +18,6 @@ import csv
 import importlib
 import json
 import os
-import re
 import struct
 import sys
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hyqtools import firmware_params
+from hyqtools import firmware_params, lcm_schema
 from hyqtools.paths import BUILD_DIR, LCM_TYPES_DIR, REPO_ROOT  # noqa: F401  (REPO_ROOT: for the tools)
 
 # Where make generates the Python LCM package `hyq` from hal/lcmtypes/; the venv
@@ -69,17 +68,13 @@ def lcm_types():
 
 
 def tick_fields(lcm_file=TICK_LCM):
-    """[(name, lcm_type, count)] in declaration order, parsed from the .lcm file so the
-    fast numpy decoder below never carries a hand-typed copy of the layout."""
-    text = re.sub(r"//[^\n]*", "", Path(lcm_file).read_text())
-    body = text[text.index("{") + 1:text.rindex("}")]
-    fields = []
-    for m in re.finditer(r"(\w+)\s+(\w+)\s*(?:\[\s*(\d+)\s*\])?\s*;", body):
-        typ, name, n = m.group(1), m.group(2), int(m.group(3) or 1)
-        if typ not in _LCM_NUMPY:
-            raise LogError("tick_t field %s has type %s, not fixed size" % (name, typ))
-        fields.append((name, typ, n))
-    return fields
+    """[(name, lcm_type, count)] in declaration order, from the record's one definition
+    (hal/lcmtypes/hyq_tick_t.lcm, read by hyqtools.lcm_schema), so the fast numpy decoder
+    below never carries a hand-typed copy of the layout."""
+    try:
+        return [(name, typ, n) for name, typ, n, _, _ in lcm_schema.fields(lcm_file)]
+    except lcm_schema.SchemaError as e:
+        raise LogError(str(e))
 
 
 def tick_dtype():
