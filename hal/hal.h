@@ -9,11 +9,14 @@
  *     hyq_ctrl_step(&ctrl, &sensors, now_us, &cmd);
  *     hal_write_command(h, &cmd);               // lock-step: the world advances one tick
  *
- * Every operation returns 0 on success or a negative errno.
+ * Every operation returns 0 on success or a negative errno.  Callers use the
+ * hal_*() wrappers below, never the table: an optional operation a backend
+ * does not have is answered there, with -ENOTSUP.
  */
 #ifndef HYQ_HAL_H
 #define HYQ_HAL_H
 
+#include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "hyq_types.h"
@@ -61,8 +64,6 @@ typedef struct {
     int  (*health)(hal_t *h, hal_health_t *out);
 } hal_ops_t;
 
-#define HAL_PRIV_BYTES 256
-
 struct hal {
     const hal_ops_t *ops;
     void *priv;                   /* backend state, owned by the backend */
@@ -76,9 +77,34 @@ void hal_close(hal_t *h);
 /* Writes "name: help" lines of every backend into buf. */
 void hal_list(char *buf, size_t len);
 
+/* ---- the operations, for every caller (programs, tests, the fault decorator) */
 static inline int hal_read_sensors(hal_t *h, hyq_sensors_t *s, uint64_t *now_us)
 { return h->ops->read_sensors(h, s, now_us); }
 static inline int hal_write_command(hal_t *h, const hyq_command_t *c)
 { return h->ops->write_command(h, c); }
+/* Optional: -ENOTSUP (and the outputs untouched) where the backend has none. */
+static inline int hal_ground_truth(hal_t *h, double trunk_pos[3], double trunk_rpy[3])
+{ return h->ops->ground_truth ? h->ops->ground_truth(h, trunk_pos, trunk_rpy) : -ENOTSUP; }
+static inline int hal_push(hal_t *h, const double f_world[3])
+{ return h->ops->push ? h->ops->push(h, f_world) : -ENOTSUP; }
+static inline int hal_inject(hal_t *h, const hal_fault_spec_t *fault)
+{ return h->ops->inject ? h->ops->inject(h, fault) : -ENOTSUP; }
+static inline int hal_health(hal_t *h, hal_health_t *out)
+{ return h->ops->health ? h->ops->health(h, out) : -ENOTSUP; }
+
+/* Whether the open backend has an optional operation (to refuse an option
+ * before the trial starts rather than fail in it). */
+typedef enum { HAL_OP_GROUND_TRUTH, HAL_OP_PUSH, HAL_OP_INJECT, HAL_OP_HEALTH } hal_op_t;
+static inline int hal_supports(const hal_t *h, hal_op_t op)
+{
+    switch (op) {
+    case HAL_OP_GROUND_TRUTH: return h->ops->ground_truth != NULL;
+    case HAL_OP_PUSH: return h->ops->push != NULL;
+    case HAL_OP_INJECT: return h->ops->inject != NULL;
+    case HAL_OP_HEALTH: return h->ops->health != NULL;
+    }
+    return 0;
+}
+static inline const char *hal_name(const hal_t *h) { return h->ops->name; }
 
 #endif

@@ -329,6 +329,8 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
     return 0;
 }
 
+static void bus_close(hal_t *h);
+
 static int open_common(hal_t *h, hal_bus_t *b, const world_options_t *w)
 {
     hyq_can_endpoint_init(&b->ep, HYQ_CAN_MASK_CTRL);
@@ -337,7 +339,7 @@ static int open_common(hal_t *h, hal_bus_t *b, const world_options_t *w)
     h->priv = b;
     int rc = bus_connect(h, b);
     if (rc != 0) {
-        h->ops->close(h);
+        bus_close(h);
         h->priv = NULL;
     }
     b->faults_on = rc == 0; /* the connect handshake itself is never faulted */

@@ -173,7 +173,7 @@ static int fault_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
 {
     fault_state_t *s = h->priv;
     hyq_sensors_t raw;
-    int rc = s->inner->ops->read_sensors(s->inner, &raw, now_us);
+    int rc = hal_read_sensors(s->inner, &raw, now_us);
     if (rc != 0)
         return rc;
     hyq_sensors_t got = raw;
@@ -215,7 +215,7 @@ static int fault_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             if (on != s->pushing[i]) {
                 double force[3] = { 0, 0, 0 };
                 force[f->axis] = on ? f->newtons : 0.0;
-                s->inner->ops->push(s->inner, force);
+                (void)hal_push(s->inner, force); /* supported: checked in hal_fault_wrap */
                 s->pushing[i] = on;
             }
             s->counts.push_ticks += (uint64_t)on;
@@ -255,19 +255,19 @@ static int fault_write_command(hal_t *h, const hyq_command_t *cmd)
         }
     }
     s->tick++;
-    return s->inner->ops->write_command(s->inner, send);
+    return hal_write_command(s->inner, send);
 }
 
 static int fault_ground_truth(hal_t *h, double pos[3], double rpy[3])
 {
     fault_state_t *s = h->priv;
-    return s->inner->ops->ground_truth ? s->inner->ops->ground_truth(s->inner, pos, rpy) : -ENOTSUP;
+    return hal_ground_truth(s->inner, pos, rpy);
 }
 
 static int fault_health(hal_t *h, hal_health_t *out)
 {
     fault_state_t *s = h->priv;
-    return s->inner->ops->health ? s->inner->ops->health(s->inner, out) : -ENOTSUP;
+    return hal_health(s->inner, out);
 }
 
 static void fault_close(hal_t *h)
@@ -308,7 +308,7 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
         const int frame_level = f->kind == HAL_FAULT_DROP || f->kind == HAL_FAULT_DUP;
         if (bus_only || frame_level) {
             inner->error[0] = '\0';
-            int rc = inner->ops->inject ? inner->ops->inject(inner, f) : -ENOTSUP;
+            int rc = hal_inject(inner, f);
             in_backend[i] = rc == 0;
             if (rc != 0 && bus_only) {
                 const char *kind = f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim";
@@ -317,11 +317,11 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
                 else
                     snprintf(outer->error, sizeof(outer->error),
                              "--fault=%s needs a bus backend (--hal=vbus or --hal=can:IFACE), not --hal=%s", kind,
-                             inner->ops->name);
+                             hal_name(inner));
                 return -ENOTSUP;
             }
         }
-        if (f->kind == HAL_FAULT_PUSH && !inner->ops->push) {
+        if (f->kind == HAL_FAULT_PUSH && !hal_supports(inner, HAL_OP_PUSH)) {
             snprintf(outer->error, sizeof(outer->error), "--fault=push needs a simulator in this process (--hal=ode)");
             return -ENOTSUP;
         }

@@ -34,8 +34,12 @@ int hal_open(hal_t *h, const char *spec, const world_options_t *world)
             return rc;
         }
     }
-    snprintf(h->error, sizeof(h->error), "unknown HAL backend '%.*s' (known: %s)", (int)name_len, spec,
-             "ode, vbus, can");
+    char known[128] = "";
+    for (size_t i = 0, used = 0; i < NUM_BACKENDS && used < sizeof(known); i++) {
+        const int n = snprintf(known + used, sizeof(known) - used, "%s%s", i ? ", " : "", BACKENDS[i]->name);
+        used += n > 0 ? (size_t)n : 0;
+    }
+    snprintf(h->error, sizeof(h->error), "unknown HAL backend '%.*s' (known: %s)", (int)name_len, spec, known);
     return -ENOENT;
 }
 

@@ -148,7 +148,7 @@ static void test_valve_watchdog_is_the_simulators_and_trips_as_in_ode(void **sta
         if (trip_bus < 0 && sim_timeouts(r.n.sim, NULL) > 0)
             trip_bus = k;
         hal_health_t hh;
-        assert_int_equal(ode.ops->health(&ode, &hh), 0);
+        assert_int_equal(hal_health(&ode, &hh), 0);
         if (trip_ode < 0 && hh.valve_timeouts > 0) {
             trip_ode = k;
             assert_int_equal(hh.n_faults, 1);

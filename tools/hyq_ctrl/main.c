@@ -153,8 +153,7 @@ int main(int argc, char **argv)
         double pos[3] = { 0, 0, sensors.trunk_z }, rpy[3];
         for (int k = 0; k < 3; k++)
             rpy[k] = sensors.trunk_rpy[k];
-        if (hal.ops->ground_truth)
-            hal.ops->ground_truth(&hal, pos, rpy);
+        (void)hal_ground_truth(&hal, pos, rpy); /* -ENOTSUP over a bus: the IMU's values stay */
         const double t = tick * dt;
 
         tick_record(&rec, tick, tel, &sensors, pos, rpy);
@@ -201,7 +200,7 @@ int main(int argc, char **argv)
         json_string(&j, "hal_error", strerror(-hal_error));
     summary_controller_faults(&j, &ctrl.safety, dt);
     hal_health_t hh;
-    if (hal.ops->health && hal.ops->health(&hal, &hh) == 0)
+    if (hal_health(&hal, &hh) == 0)
         summary_hal_health(&j, &hh, dt);
     if (o.n_faults > 0) {
         hal_fault_counts_t fc;
