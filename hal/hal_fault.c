@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rng.h"
+
 #define DELAY_FIFO 256
 
 typedef struct {
@@ -27,15 +29,8 @@ typedef struct {
     hal_fault_counts_t counts;
 } fault_state_t;
 
-/* splitmix64: small, seedable, its own stream. */
-static double uniform(fault_state_t *s)
-{
-    uint64_t z = (s->rng += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
+/* The injector's own seeded stream (splitmix64, firmware/rng.h). */
+static double uniform(fault_state_t *s) { return rng_splitmix64_uniform(&s->rng); }
 
 static int in_window(const fault_state_t *s, const hal_fault_spec_t *f)
 {

@@ -1,6 +1,6 @@
 /*
  * sim_rng.hpp - the simulator's own seeded random numbers (xoshiro256** seeded
- * by splitmix64, Gaussian by Box-Muller), so that runs repeat bit for bit and
+ * by splitmix64 from firmware/rng.h, Gaussian by Box-Muller), so that runs repeat bit for bit and
  * do not share state with rand() or with other simulator instances.
  */
 #ifndef HYQ_SIM_RNG_HPP
@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdint>
+
+#include "rng.h"   /* rng_splitmix64: the project's one splitmix64 */
 
 namespace hyqsim {
 
@@ -18,7 +20,7 @@ public:
     void reseed(uint64_t seed)
     {
         uint64_t x = seed;
-        for (uint64_t &w : s_) w = splitmix64(x);
+        for (uint64_t &w : s_) w = rng_splitmix64(&x);
         have_spare_ = false;
     }
 
@@ -57,13 +59,6 @@ public:
 
 private:
     static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-    static uint64_t splitmix64(uint64_t &x)
-    {
-        uint64_t z = (x += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
 
     uint64_t s_[4];
     double spare_ = 0.0;

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "can/hyq_can.h"
+#include "rng.h"
 
 void can_ff_init(can_ff_t *ff, uint64_t seed)
 {
@@ -14,15 +15,8 @@ void can_ff_init(can_ff_t *ff, uint64_t seed)
     ff->kill_at = UINT32_MAX;
 }
 
-/* splitmix64 */
-static double uniform(can_ff_t *ff)
-{
-    uint64_t z = (ff->rng += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
+/* The frame injector's own seeded stream (splitmix64, firmware/rng.h). */
+static double uniform(can_ff_t *ff) { return rng_splitmix64_uniform(&ff->rng); }
 
 static uint32_t to_tick(double s, double tick_s)
 {
