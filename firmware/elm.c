@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <math.h>
 
+#include "linalg_small.h"
 #include "rng.h"
 
 static int w_in_index(const elm_t *e, int n, int k)
@@ -150,10 +151,7 @@ void elm_step(elm_t *e, const float grf[4], const float *target, int train, floa
 
     float ys[ELM_NUM_OUTPUTS];
     if (train && target) {
-        int finite = 1;
-        for (int o = 0; o < ELM_NUM_OUTPUTS; o++)
-            finite &= isfinite(target[o]) ? 1 : 0;
-        if (finite) {
+        if (vec_all_finite(target, ELM_NUM_OUTPUTS)) {
             float ts[ELM_NUM_OUTPUTS];
             if (e->cfg.scale_targets) {
                 minmax_fit(&e->y_scaler, target);

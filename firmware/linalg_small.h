@@ -1,6 +1,7 @@
 /*
- * linalg_small.h - fixed-size float32 linear algebra for the trunk controller:
- * 3x3 rotations and a 6x6 symmetric positive-definite solve (Cholesky).
+ * linalg_small.h - fixed-size float32 linear algebra: 3x3 rotations and a 6x6
+ * symmetric positive-definite solve (Cholesky) for the trunk controller, and
+ * the one finiteness check of a vector (safety checks, ELM, RLS).
  * No heap, no state.
  */
 #ifndef HYQ_LINALG_SMALL_H
@@ -15,5 +16,15 @@ void rot_from_rpy(float roll, float pitch, float yaw, float R[3][3]);
 /* y = R x and y = R^T x (y must not alias x). */
 void mat3_mul_vec(const float R[3][3], const float x[3], float y[3]);
 void mat3_tmul_vec(const float R[3][3], const float x[3], float y[3]);
+
+/* 1 if x[0..n) are all finite.  x * 0 is 0 for a finite x and NaN for NaN or
+ * Inf, so one bad value turns the sum into NaN: no branch per element. */
+static inline int vec_all_finite(const float *x, int n)
+{
+    float s = 0.0f;
+    for (int i = 0; i < n; i++)
+        s += x[i] * 0.0f;
+    return s == 0.0f;
+}
 
 #endif

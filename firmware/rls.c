@@ -16,6 +16,8 @@
 #include <errno.h>
 #include <math.h>
 
+#include "linalg_small.h"
+
 #define RLS_LANES 8
 
 int rls_init(rls_t *r, int n, int outputs, float alpha)
@@ -60,14 +62,6 @@ void rls_predict(const rls_t *r, const float *h, float *y)
         y[o] = acc[o];
 }
 
-static int all_finite(const float *x, int n)
-{
-    float s = 0.0f;
-    for (int i = 0; i < n; i++)
-        s += x[i] * 0.0f;        /* NaN or Inf turn the sum into NaN */
-    return s == 0.0f;
-}
-
 /* sum a[i] b[i] with RLS_LANES independent partial sums: breaks the serial
  * add chain (latency-bound otherwise) and vectorises; summation order is
  * fixed, so results are deterministic. */
@@ -106,7 +100,7 @@ static void column_update(float *restrict u, float *restrict b, float lam, float
 float rls_update(rls_t *r, const float *h, const float *y)
 {
     const int n = r->n;
-    if (!all_finite(h, n) || !all_finite(y, r->outputs))
+    if (!vec_all_finite(h, n) || !vec_all_finite(y, r->outputs))
         return -1.0f;
 
     /* Pass 1: f = U^T h (old U).  Columns are independent, so their dot

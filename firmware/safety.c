@@ -5,6 +5,7 @@
 
 #include "hyq_robot_params.h"
 #include "hyq_timing.h"
+#include "linalg_small.h"
 
 static const float JOINT_LOWER[HYQ_NUM_JOINTS] = HYQ_JOINT_LOWER_INIT;
 static const float JOINT_UPPER[HYQ_NUM_JOINTS] = HYQ_JOINT_UPPER_INIT;
@@ -25,14 +26,6 @@ void safety_init(safety_t *s, const safety_params_t *p)
     s->p = *p;
 }
 
-static int all_finite(const float *v, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return 0;
-    return 1;
-}
-
 /* The checks without side effects other than the stale counters. */
 static hyq_fault_t evaluate(safety_t *s, const hyq_sensors_t *in)
 {
@@ -45,9 +38,9 @@ static hyq_fault_t evaluate(safety_t *s, const hyq_sensors_t *in)
     for (int g = 0; g < SAFETY_SENSOR_GROUPS; g++)
         if (s->missed[g] > s->p.stale_limit_ticks)
             return HYQ_FAULT_SENSOR_STALE;
-    if (!all_finite(in->q, HYQ_NUM_JOINTS) || !all_finite(in->qd, HYQ_NUM_JOINTS) ||
-        !all_finite(in->grf, HYQ_NUM_LEGS) || !all_finite(in->trunk_rpy, 3) ||
-        !all_finite(in->trunk_omega, 3) || !isfinite(in->trunk_z) || !isfinite(in->trunk_zd))
+    if (!vec_all_finite(in->q, HYQ_NUM_JOINTS) || !vec_all_finite(in->qd, HYQ_NUM_JOINTS) ||
+        !vec_all_finite(in->grf, HYQ_NUM_LEGS) || !vec_all_finite(in->trunk_rpy, 3) ||
+        !vec_all_finite(in->trunk_omega, 3) || !isfinite(in->trunk_z) || !isfinite(in->trunk_zd))
         return HYQ_FAULT_SENSOR_NONFINITE;
     for (int j = 0; j < HYQ_NUM_JOINTS; j++)
         if (in->q[j] < JOINT_LOWER[j] - s->p.joint_margin || in->q[j] > JOINT_UPPER[j] + s->p.joint_margin)
@@ -77,7 +70,7 @@ hyq_fault_t safety_check_inputs(safety_t *s, const hyq_sensors_t *in, uint32_t t
 
 hyq_fault_t safety_check_network(safety_t *s, const float *y, int n, uint32_t tick)
 {
-    hyq_fault_t f = all_finite(y, n) ? HYQ_FAULT_NONE : HYQ_FAULT_NET_NONFINITE;
+    hyq_fault_t f = vec_all_finite(y, n) ? HYQ_FAULT_NONE : HYQ_FAULT_NET_NONFINITE;
     latch(s, f, tick);
     return f;
 }
