@@ -34,7 +34,8 @@ $(BUILD)/libhyqcan.a: $(CAN_FW_OBJS)
 	    echo "error: the CAN codec references the heap" >&2; rm -f $@; exit 1; fi
 
 # Host side: transports and the simulated nodes.
-CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_frame_faults.o
+CAN_HOST_OBJS := $(BUILD)/hal/can/can_socketcan.o $(BUILD)/hal/can/can_vbus.o $(BUILD)/hal/can/can_frame_faults.o \
+                 $(BUILD)/hal/can/can_stats.o
 $(CAN_HOST_OBJS): $(BUILD)/hal/can/%.o: hal/can/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h sim_bridge/hyq_sim.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
@@ -51,12 +52,12 @@ HAL_OBJS += $(CAN_OBJS)
 hyq_ctrl: $(CAN_OBJS)
 
 # ./hyq_sim: the ODE HyQ behind the bus.
-$(BUILD)/tools/hyq_sim/main.o: tools/hyq_sim/main.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) hal/hal.h hal/hal_fault.h tools/common/cli.h
+HYQ_SIM_OBJS := $(patsubst %.c,$(BUILD)/%.o,$(wildcard tools/hyq_sim/*.c))
+$(HYQ_SIM_OBJS): $(BUILD)/tools/hyq_sim/%.o: tools/hyq_sim/%.c $(CAN_GEN)/.ok $(CAN_HDRS) $(GENERATED) $(wildcard tools/hyq_sim/*.h tools/common/*.h sim_bridge/*.h sim_bridge/bus/*.h) hal/hal.h hal/hal_fault.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@
-HYQ_SIM_DEPS := $(BUILD)/tools/hyq_sim/main.o $(BUILD)/tools/common/cli.o $(BUILD)/tools/common/json_out.o \
-                $(BUILD)/tools/common/program.o $(BUILD)/tools/common/world_cli.o $(BUILD)/hal/hal_registry.o \
-                $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
+HYQ_SIM_DEPS := $(HYQ_SIM_OBJS) $(patsubst %,$(BUILD)/tools/common/%.o,cli json_out program progress world_cli) \
+                $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o $(CAN_OBJS)
 hyq_sim: $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	$(CXX) $(LDFLAGS) -o $@ $(HYQ_SIM_DEPS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS) -lm
 PROGRAMS += hyq_sim
@@ -64,7 +65,7 @@ PROGRAMS += hyq_sim
 # ---- tests: test/c/test_can_*.c are CMocka tests of the bus; this rule (a
 # shorter stem than the top-level one) links them with the codec, transports
 # and the in-process simulator.  The top-level test-c runs them.
-CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o
+CAN_TEST_LINK := $(CAN_OBJS) $(BUILD)/tools/common/json_out.o $(BUILD)/hal/hal_registry.o $(BUILD)/hal/hal_ode.o $(BUILD)/hal/hal_can.o $(BUILD)/hal/hal_fault.o
 $(BUILD)/test/test_can_%: test/c/test_can_%.c $(CAN_TEST_LINK) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(CAN_HDRS)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -c $< -o $@.o

@@ -32,6 +32,7 @@
 #include <time.h>
 
 #include "can/can_frame_faults.h"
+#include "can/can_stats.h"
 #include "bus/can_sim_nodes.h"
 #include "can/can_transport.h"
 #include "can/can_vbus.h"
@@ -39,6 +40,7 @@
 #include "fault_codes.h"
 #include "hal_fault.h"
 #include "hyq_sim.h"
+#include "json_out.h"
 
 /* The lock-step deadline is a liveness limit, not a real-time check: it only
  * decides when a tick stops waiting for a frame that may still come.  A real
@@ -555,30 +557,32 @@ static int bus_write_command(hal_t *h, const hyq_command_t *cmd)
 
 static void write_stats(const hal_bus_t *b)
 {
-    const hyq_can_rx_stats_t *s = &b->ep.stats;
-    const can_health_t *hl = &b->tr.health;
     unsigned nodes_rej = 0; /* the nodes' own count, from their last heartbeats */
     for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
         nodes_rej = b->node_rejected[n] > nodes_rej ? b->node_rejected[n] : nodes_rej;
-    char line[1600];
-    snprintf(line, sizeof(line),
-             "{\"iface\": \"%s\", \"ticks\": %u, \"tx_frames\": %llu, \"rx_frames\": %llu, \"tx_full\": %llu, "
-             "\"rx_overflow\": %llu, \"error_frames\": %llu, \"bus_state\": \"%s\", \"accepted\": %u, "
-             "\"rejected\": %u, \"unknown_id\": %u, \"bad_length\": %u, \"bad_crc\": %u, \"repeated\": %u, "
-             "\"wrong_sequence\": %u, \"counter_errors\": %u, \"lost\": %u, \"timeouts\": %llu, "
-             "\"ticks_degraded\": %llu, \"ticks_silent\": %llu, \"bus_off_count\": %llu, \"nodes_rejected_max\": %u, "
-             "\"heartbeats\": %u, \"rtt_mean_us\": %.1f, \"rtt_max_us\": %llu, \"injected\": {\"corrupted\": %llu, "
-             "\"dropped\": %llu, \"duplicated\": %llu, \"busoff_ticks\": %llu, \"busoff_frames\": %llu}}",
-             b->iface, b->tick, (unsigned long long)hl->tx_frames, (unsigned long long)hl->rx_frames,
-             (unsigned long long)hl->tx_full, (unsigned long long)hl->rx_overflow,
-             (unsigned long long)hl->rx_error_frames, can_bus_state_name(hl->state), s->accepted,
-             hyq_can_rejected(s), s->unknown_id, s->bad_length, s->bad_crc, s->repeated, s->wrong_sequence,
-             s->counter_errors, s->lost, (unsigned long long)b->timeouts, (unsigned long long)b->ticks_degraded,
-             (unsigned long long)b->ticks_silent, (unsigned long long)hl->bus_off_count, nodes_rej, b->heartbeats,
-             b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0, (unsigned long long)b->rtt_max_us,
-             (unsigned long long)b->ff.counts.corrupted, (unsigned long long)b->ff.counts.dropped,
-             (unsigned long long)b->ff.counts.duplicated, (unsigned long long)b->ff.counts.busoff_ticks,
-             (unsigned long long)b->ff.counts.busoff_frames);
+    char line[2048];
+    json_out_t j;
+    json_init_line(&j, line, sizeof(line));
+    json_begin_object(&j, NULL);
+    json_string(&j, "iface", b->iface);
+    json_int(&j, "ticks", b->tick);
+    can_stats_json(&j, &b->ep.stats, &b->tr.health);
+    json_int(&j, "timeouts", (long long)b->timeouts);
+    json_int(&j, "ticks_degraded", (long long)b->ticks_degraded);
+    json_int(&j, "ticks_silent", (long long)b->ticks_silent);
+    json_int(&j, "bus_off_count", (long long)b->tr.health.bus_off_count);
+    json_int(&j, "nodes_rejected_max", nodes_rej);
+    json_int(&j, "heartbeats", b->heartbeats);
+    json_number(&j, "rtt_mean_us", b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0);
+    json_int(&j, "rtt_max_us", (long long)b->rtt_max_us);
+    json_begin_object(&j, "injected");
+    json_int(&j, "corrupted", (long long)b->ff.counts.corrupted);
+    json_int(&j, "dropped", (long long)b->ff.counts.dropped);
+    json_int(&j, "duplicated", (long long)b->ff.counts.duplicated);
+    json_int(&j, "busoff_ticks", (long long)b->ff.counts.busoff_ticks);
+    json_int(&j, "busoff_frames", (long long)b->ff.counts.busoff_frames);
+    json_end_object(&j);
+    json_end_object(&j);
     if (b->stats_path[0]) {
         FILE *fp = fopen(b->stats_path, "w");
         if (fp) {
@@ -588,7 +592,7 @@ static void write_stats(const hal_bus_t *b)
             fprintf(stderr, "hal %s: cannot write %s\n", b->iface, b->stats_path);
         }
     }
-    if (hyq_can_rejected(s) || b->timeouts)
+    if (hyq_can_rejected(&b->ep.stats) || b->timeouts)
         fprintf(stderr, "hal %s: %s\n", b->iface, line);
 }
 

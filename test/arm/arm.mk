@@ -5,10 +5,11 @@
 
 # A short real trial on the host (ODE through the HAL): the recorded input sequence.
 $(ARM_DIR)/record_trial: test/arm/record_trial.c $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) \
-                         $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
+                         $(BUILD)/tools/common/json_out.o $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -Ifirmware/target -c $< -o $@.o
-	$(CXX) -o $@ $@.o $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS)
+	$(CXX) -o $@ $@.o $(ARM_DIR)/std/host/replay_core.o $(HAL_OBJS) $(BUILD)/tools/common/json_out.o \
+	    $(BUILD)/libhyqfw.a $(BUILD)/libhyqsim.a $(SIM_LIBS)
 $(ARM_DIR)/trial_seq.bin: $(ARM_DIR)/record_trial $(URDF)
 	HYQ_URDF=$(URDF) $< $@.tmp $(ARM_DIR)/trial_live.bin && mv $@.tmp $@
 

@@ -35,9 +35,10 @@ static void put_string(json_out_t *j, const char *s)
 static void key(json_out_t *j, const char *k)
 {
     if (j->need_comma[j->depth])
-        put(j, ",");
+        put(j, j->one_line ? ", " : ",");
     j->need_comma[j->depth] = 1;
-    put(j, "\n%*s", 2 * j->depth, "");
+    if (!j->one_line)
+        put(j, "\n%*s", 2 * j->depth, "");
     if (k) {
         put_string(j, k);
         put(j, ": ");
@@ -51,6 +52,7 @@ void json_init(json_out_t *j, char *buf, size_t cap)
     j->len = 0;
     j->depth = 0;
     j->overflow = 0;
+    j->one_line = 0;
     for (int i = 0; i < 16; i++)
         j->need_comma[i] = 0;
     buf[0] = '\0';
@@ -69,7 +71,16 @@ static void open_(json_out_t *j, const char *k, const char *brace)
 static void close_(json_out_t *j, const char *brace)
 {
     j->depth--;
-    put(j, "\n%*s%s", 2 * j->depth, "", brace);
+    if (j->one_line)
+        put(j, "%s", brace);
+    else
+        put(j, "\n%*s%s", 2 * j->depth, "", brace);
+}
+
+void json_init_line(json_out_t *j, char *buf, size_t cap)
+{
+    json_init(j, buf, cap);
+    j->one_line = 1;
 }
 
 void json_begin_object(json_out_t *j, const char *k) { open_(j, k, "{"); }
