@@ -1,4 +1,16 @@
+/* trial_summary.c - summary.json of a trial and the run's report (see trial.h). */
 #include "trial_summary.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hyq_timing.h"
+#include "program.h"
+#include "trial.h"
 
 const char *const TRIAL_PHASE_NAMES[3] = { "train", "closing", "test" };
 
@@ -82,4 +94,111 @@ void summary_phases(json_out_t *j, const trial_schedule_t *s, double dt)
         }
     }
     json_end_object(j);
+}
+
+/* The gait block.  Trotting: the feet really leave the ground (a trot of duty
+ * D leaves each foot unloaded ~(1 - D) of the time) at the commanded frequency. */
+static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot)
+{
+    const double f_cmd = (double)trot->freq_hz, f_meas = metrics_freq_hz(m), swing = metrics_swing_fraction(m);
+    json_begin_object(j, "gait");
+    json_number(j, "target_freq_hz", f_cmd);
+    json_number(j, "test_freq_hz", f_meas);
+    json_number(j, "freq_window_start_s", m->freq_t0);
+    json_number(j, "phase_drift_rad", metrics_phase_drift_rad(m));
+    json_number(j, "swing_fraction", swing);
+    json_bool(j, "trotting", !m->fell && isfinite(f_meas) && fabs(f_meas - f_cmd) < 0.05 * f_cmd &&
+                                 swing > 0.5 * (1.0 - trot->duty));
+    json_end_object(j);
+}
+
+/* summary.json: the options' head (from the option table), what ran, faults,
+ * phases, NRMSE, the disturbance, the gait. */
+static void summary_json(json_out_t *j, trial_t *t)
+{
+    const hyq_ctrl_config_t *c = &t->opt->cfg;
+    const trial_metrics_t *m = &t->metrics;
+    const double dt = HYQ_TICK_S, sim_s = t->ticks * dt, wall = t->wall_s;
+    json_begin_object(j, NULL);
+    ctrl_options_json(j, t->opt, 1);
+    json_number(j, "simulated_s", sim_s);
+    json_int(j, "ticks", (long long)t->ticks);
+    json_number(j, "wall_s", wall);
+    json_number(j, "realtime_factor", wall > 0 ? sim_s / wall : NAN);
+    /* Controller compute per tick (wall clock, hyq_ctrl_step alone). */
+    json_number(j, "tick_time_mean_us", t->ticks ? t->step_sum_us / (double)t->ticks : NAN);
+    json_number(j, "tick_time_max_us", t->step_max_us);
+    json_int(j, "deadline_overruns", (long long)t->overruns);
+    json_bool(j, "fell", m->fell);
+    json_number(j, "fall_time_s", m->fall_time_s);
+    json_bool(j, "interrupted", program_stop_signal() != 0);
+    if (t->hal_error)
+        json_string(j, "hal_error", strerror(-t->hal_error));
+    summary_controller_faults(j, &t->ctrl.safety, dt);
+    hal_health_t hh;
+    if (hal_health(&t->hal, &hh) == 0)
+        summary_hal_health(j, &hh, dt);
+    if (t->opt->n_faults > 0) {
+        hal_fault_counts_t fc;
+        hal_fault_counts(&t->hal, &fc);
+        summary_injected(j, &fc, &t->opt->fault_args);
+    }
+    summary_phases(j, c->mode == CTRL_MODE_TRIAL ? &c->schedule : NULL, dt);
+    json_begin_object(j, "nrmse");
+    for (int p = 0; p < 3; p++)
+        json_number(j, TRIAL_PHASE_NAMES[p], metrics_nrmse(m, p));
+    json_string(j, "definition", "sqrt(mean over ticks and the 16 outputs of (target - prediction)^2) / "
+                                 "(max - min of all 16 targets during training)");
+    json_end_object(j);
+    json_begin_object(j, "disturbance");
+    json_number(j, "start_s", c->delay_start_tick * dt);
+    json_int(j, "ticks", (long long)c->delay_ticks);
+    json_number(j, "duration_s", c->delay_len_ticks * dt);
+    json_end_object(j);
+    summary_gait(j, m, &c->trot);
+    json_string(j, "log", "trial.lcmlog");
+    json_end_object(j);
+}
+
+/* The figures, by hyqtools.plot_trial in the project's venv. */
+static void draw_figures(const ctrl_options_t *o)
+{
+    char python[PATH_MAX], cmd[3 * PATH_MAX];
+    program_path(python, sizeof(python), ".venv/bin/python");
+    snprintf(cmd, sizeof(cmd), "'%s' -m hyqtools.plot_trial '%s'%s", python, o->out_dir, o->quiet ? " >/dev/null" : "");
+    if (system(cmd) != 0)
+        fprintf(stderr, "hyq_ctrl: the figures could not be drawn (run: .venv/bin/python -m hyqtools.plot_trial %s)\n",
+                o->out_dir);
+}
+
+int trial_report(trial_t *t)
+{
+    const ctrl_options_t *o = t->opt;
+    const double sim_s = t->ticks * HYQ_TICK_S;
+    json_out_t j;
+    json_init(&j, t->json, sizeof(t->json));
+    summary_json(&j, t);
+    trial_log_json(t->log, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), t->json);
+    if (t->tele)
+        lcm_telemetry_json(t->tele, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), t->json);
+    trial_close(t);
+    char path[PATH_MAX + 32];
+    snprintf(path, sizeof(path), "%s/summary.json", o->out_dir);
+    FILE *f = fopen(path, "w");
+    if (!f || fprintf(f, "%s\n", t->json) < 0 || fclose(f) != 0) {
+        fprintf(stderr, "hyq_ctrl: cannot write %s: %s\n", path, strerror(errno));
+        return 1;
+    }
+    if (!o->quiet)
+        fprintf(stderr, "hyq_ctrl: %s %s, %.1f s simulated in %.2f s (%.0fx real time), %s; %s/summary.json\n",
+                o->cfg.mode == CTRL_MODE_TRIAL ? "trial" : "target trot",
+                o->cfg.stance == CTRL_STANCE_RSE ? "RSE" : "PSE", sim_s, t->wall_s,
+                t->wall_s > 0 ? sim_s / t->wall_s : 0.0, t->metrics.fell ? "FELL" : "did not fall", o->out_dir);
+    if (!o->no_plots && !program_stop_signal())
+        draw_figures(o);
+    if (t->hal_error) {
+        fprintf(stderr, "hyq_ctrl: HAL error: %s\n", strerror(-t->hal_error));
+        return 1;
+    }
+    return 0;
 }

@@ -1,6 +1,7 @@
 /*
  * trial_summary.h - the blocks of summary.json that describe faults and the
- * trial's schedule (hyq_ctrl_main.c writes the rest).
+ * trial's schedule; the whole summary and the run's report is trial_report()
+ * (trial.h), in trial_summary.c too.
  */
 #ifndef HYQ_TRIAL_SUMMARY_H
 #define HYQ_TRIAL_SUMMARY_H

@@ -1,0 +1,96 @@
+/* tick_loop.c - the tick loop of one trial (see trial.h): every control tick,
+ * read the sensors, step the controller, log the tick, update the metrics,
+ * send the command; until the trial's end, a fall, a HAL error or a signal. */
+#include "trial.h"
+
+#include <math.h>
+#include <stdio.h>
+
+#include "hyq_timing.h"
+#include "program.h"
+#include "progress.h"
+#include "tick_record.h"
+#include "trial_summary.h"
+
+/* Where the metrics measure: the test phase of a trial; the reference trot
+ * after its start-up ramp. */
+static void start_metrics(trial_t *t, uint64_t total_ticks)
+{
+    const hyq_ctrl_config_t *c = &t->opt->cfg;
+    const double t_test0 = (c->schedule.train_ticks + c->schedule.closing_ticks) * HYQ_TICK_S;
+    const double t_end = total_ticks * HYQ_TICK_S;
+    if (c->mode == CTRL_MODE_TRIAL)
+        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, t_test0, t_end, t_test0, t_end);
+    else
+        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, c->trot.ramp_s + 1.0, t_end, 0.0, 0.0);
+}
+
+/* One control tick.  0 to go on, 1 after a fall, -errno from the HAL. */
+static int tick_once(trial_t *t, uint64_t tick)
+{
+    const hyq_ctrl_config_t *c = &t->opt->cfg;
+    hyq_sensors_t sensors;
+    hyq_command_t cmd;
+    uint64_t now_us = 0;
+    int rc = hal_read_sensors(&t->hal, &sensors, &now_us);
+    if (rc != 0)
+        return rc;
+    const double step_t0 = wall_seconds();
+    hyq_ctrl_step(&t->ctrl, &sensors, now_us, &cmd);
+    const double step_us = (wall_seconds() - step_t0) * 1e6;
+    t->step_sum_us += step_us;
+    if (step_us > t->step_max_us)
+        t->step_max_us = step_us;
+    t->overruns += step_us > 1e6 / HYQ_TICK_HZ; /* the whole tick's budget */
+    const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&t->ctrl);
+    double pos[3] = { 0, 0, sensors.trunk_z }, rpy[3];
+    for (int k = 0; k < 3; k++)
+        rpy[k] = sensors.trunk_rpy[k];
+    (void)hal_ground_truth(&t->hal, pos, rpy); /* -ENOTSUP over a bus: the IMU's values stay */
+    const double time_s = tick * HYQ_TICK_S;
+    hyq_tick_t rec;
+    tick_record(&rec, tick, tel, &sensors, pos, rpy);
+    trial_log_tick(t->log, (int64_t)llround(time_s * 1e6), &rec);
+    if (t->tele)
+        lcm_telemetry_tick(t->tele, &rec);
+    const int net_ran = c->mode == CTRL_MODE_TRIAL && tick >= c->schedule.warmup_ticks;
+    const int fell = metrics_tick(&t->metrics, time_s, tel, net_ran, sensors.grf, pos, rpy);
+    if ((rc = hal_write_command(&t->hal, &cmd)) != 0)
+        return rc;
+    return fell;
+}
+
+static void show_progress(progress_t *p, const trial_t *t, uint64_t tick, uint64_t total_ticks)
+{
+    const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&t->ctrl);
+    const char *phase =
+        t->opt->cfg.mode == CTRL_MODE_TRIAL && tel->phase < 3 ? TRIAL_PHASE_NAMES[tel->phase] : "target";
+    char label[96];
+    snprintf(label, sizeof(label), "t=%6.1f s  %-7s", tick * HYQ_TICK_S, phase);
+    progress_update(p, (double)tick / (double)total_ticks, label);
+}
+
+void trial_run(trial_t *t)
+{
+    const uint64_t total_ticks = (uint64_t)llround(t->opt->duration_s * HYQ_TICK_HZ);
+    start_metrics(t, total_ticks);
+    progress_t prog;
+    progress_init(&prog, t->opt->quiet);
+    uint64_t tick = 0;
+    for (; tick < total_ticks && !program_stop_signal(); tick++) {
+        const int rc = tick_once(t, tick);
+        if (rc < 0) {
+            t->hal_error = rc;
+            break;
+        }
+        if (rc == 1) { /* fell: this tick counts */
+            tick++;
+            break;
+        }
+        if (tick % HYQ_TICK_HZ == 0) /* once a second */
+            show_progress(&prog, t, tick, total_ticks);
+    }
+    progress_end(&prog);
+    t->ticks = tick;
+    t->wall_s = wall_seconds() - prog.start_wall;
+}

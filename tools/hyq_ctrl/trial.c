@@ -1,0 +1,106 @@
+/* trial.c - builds and closes one run of hyq_ctrl (see trial.h). */
+#include "trial.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "hal_fault.h"
+#include "hyq_timing.h"
+#include "json_out.h"
+#include "program.h"
+
+static int mkdir_p(const char *path)
+{
+    char tmp[PATH_MAX];
+    snprintf(tmp, sizeof(tmp), "%s", path);
+    for (char *p = tmp + 1; *p; p++) {
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+                return -1;
+            *p = '/';
+        }
+    }
+    return (mkdir(tmp, 0777) != 0 && errno != EEXIST) ? -1 : 0;
+}
+
+static int bad(const char *what, const char *why)
+{
+    fprintf(stderr, "hyq_ctrl: %s%s%s\n", what, *why ? ": " : "", why);
+    return 2;
+}
+
+/* The backend, and the fault decorator around it when --fault was given. */
+static int open_hal(trial_t *t, const ctrl_options_t *o)
+{
+    if (hal_open(&t->hal, o->hal_spec, &o->world) != 0) {
+        char spec[200]; /* bad input is one line, whatever it contained (found by test_faults_bus.py) */
+        snprintf(spec, sizeof(spec), "--hal=%s", o->hal_spec);
+        return bad(program_one_line(spec), program_one_line(t->hal.error));
+    }
+    if (o->n_faults > 0) {
+        hal_t inner = t->hal;
+        if (hal_fault_wrap(&t->hal, &inner, o->faults, o->n_faults, o->world.seed, HYQ_TICK_S) != 0) {
+            hal_close(&inner);
+            return bad(t->hal.error, "");
+        }
+    }
+    return 0;
+}
+
+/* The trial log, opened with the options record (HYQ_TRIAL), and the same
+ * events live on LCM with --lcm-url. */
+static int open_outputs(trial_t *t, const ctrl_options_t *o)
+{
+    char err[512], path[PATH_MAX + 32];
+    if (mkdir_p(o->out_dir) != 0) {
+        snprintf(err, sizeof(err), "cannot create %s: %s", o->out_dir, strerror(errno));
+        return bad("--out", err);
+    }
+    snprintf(path, sizeof(path), "%s/trial.lcmlog", o->out_dir);
+    if (!(t->log = trial_log_open(path, err, sizeof(err))))
+        return bad("--out", err);
+    json_out_t j;
+    json_init(&j, t->json, sizeof(t->json));
+    json_begin_object(&j, NULL);
+    ctrl_options_json(&j, o, 0);
+    json_end_object(&j);
+    trial_log_json(t->log, "HYQ_TRIAL", 0, t->json);
+    if (o->lcm_url) {
+        if (!(t->tele = lcm_telemetry_open(o->lcm_url, err, sizeof(err))))
+            return bad("--lcm-url", err);
+        lcm_telemetry_json(t->tele, "HYQ_TRIAL", 0, t->json);
+    }
+    return 0;
+}
+
+int trial_open(trial_t *t, const ctrl_options_t *o)
+{
+    memset(t, 0, sizeof(*t));
+    t->opt = o;
+    const int rc = hyq_ctrl_init(&t->ctrl, &o->cfg);
+    if (rc != 0)
+        return bad("inconsistent controller configuration", strerror(-rc));
+    if (open_hal(t, o) != 0)
+        return 2;
+    if (open_outputs(t, o) != 0) {
+        trial_close(t);
+        return 2;
+    }
+    return 0;
+}
+
+void trial_close(trial_t *t)
+{
+    if (t->log)
+        trial_log_close(t->log);
+    if (t->tele)
+        lcm_telemetry_close(t->tele);
+    if (t->hal.ops)
+        hal_close(&t->hal);
+    t->log = NULL;
+    t->tele = NULL;
+}

@@ -1,0 +1,47 @@
+/*
+ * trial.h - one run of hyq_ctrl: what main() builds from the options, runs
+ * and reports, in that order.
+ *
+ *   trial_open    the controller, the HAL (with --fault decorators), the output
+ *                 directory, the trial log with its options record, live LCM
+ *                 (trial.c)
+ *   trial_run     the tick loop (tick_loop.c)
+ *   trial_report  summary.json and the log's HYQ_SUMMARY, the closing line,
+ *                 the figures; closes what trial_open opened (trial_summary.c)
+ */
+#ifndef HYQ_CTRL_TRIAL_H
+#define HYQ_CTRL_TRIAL_H
+
+#include <stdint.h>
+
+#include "controller.h"
+#include "hal.h"
+#include "lcm_telemetry.h"
+#include "options.h"
+#include "trial_log.h"
+#include "trial_metrics.h"
+
+typedef struct {
+    const ctrl_options_t *opt;
+    hyq_ctrl_t ctrl;                  /* large (the network's P matrix): keep trial_t in static storage */
+    hal_t hal;
+    trial_log_t *log;
+    lcm_telemetry_t *tele;            /* NULL without --lcm-url */
+    trial_metrics_t metrics;
+    /* what the tick loop did */
+    uint64_t ticks;                   /* ticks run */
+    int hal_error;                    /* the HAL's -errno that stopped the loop, 0 = none */
+    double wall_s;                    /* the loop's wall time */
+    double step_sum_us, step_max_us;  /* hyq_ctrl_step alone, wall clock */
+    uint64_t overruns;                /* steps longer than a whole tick */
+    char json[16384];                 /* the options record, then the summary */
+} trial_t;
+
+/* 0, or 2 (bad input or an output that cannot be written: one line on stderr). */
+int  trial_open(trial_t *t, const ctrl_options_t *o);
+void trial_run(trial_t *t);
+/* The exit status: 0, or 1 (the HAL failed, summary.json not written). */
+int  trial_report(trial_t *t);
+void trial_close(trial_t *t);
+
+#endif
