@@ -31,6 +31,8 @@ static const char summary[] =
     "  out.csv  t,yhat0..yhat15; trains on rows with t < SECONDS, predicts on all rows\n"
     "  NRMSE of the rows with t >= SECONDS is printed on stderr.";
 
+#define CSV_COLUMNS 21             /* t, 4 GRFs, 16 targets */
+
 static elm_t net;                 /* ~125 kB: not on the stack */
 
 static int die(const char *fmt, const char *a, const char *b)
@@ -41,15 +43,16 @@ static int die(const char *fmt, const char *a, const char *b)
     return 2;
 }
 
-int main(int argc, char **argv)
+/* The command line into the network's configuration: 0, 1 (--help printed)
+ * or 2 (bad input, one line printed). */
+static int parse_options(int argc, char **argv, elm_config_t *cfg, double *train_until)
 {
-    elm_config_t cfg;
-    elm_config_default(&cfg);
-    double train_until = 0.0, bias = 0.0, alpha = cfg.alpha;
-    uint64_t hidden = (uint64_t)cfg.hidden, taps = (uint64_t)cfg.taps, seed = cfg.seed;
-    int input_mode = (int)cfg.input_mode, seen_train_until = 0, seen_bias = 0;
+    elm_config_default(cfg);
+    double bias = 0.0, alpha = cfg->alpha;
+    uint64_t hidden = (uint64_t)cfg->hidden, taps = (uint64_t)cfg->taps, seed = cfg->seed;
+    int input_mode = (int)cfg->input_mode, seen_train_until = 0, seen_bias = 0;
     const cli_option_t opts[] = {
-        { "train-until", CLI_DOUBLE, &train_until, 0.0, 1e9, NULL, "train on the rows before this time [s] (required)",
+        { "train-until", CLI_DOUBLE, train_until, 0.0, 1e9, NULL, "train on the rows before this time [s] (required)",
           &seen_train_until, NULL, 0, "" },
         NET_OPT_HIDDEN(&hidden),
         NET_OPT_TAPS(&taps),
@@ -64,35 +67,36 @@ int main(int argc, char **argv)
     const int rc = cli_parse(argc, argv, opts, nopts, err, sizeof(err));
     if (rc == 1) {
         cli_usage(stdout, "hyq_elm", summary, opts, nopts);
-        return 0;
+        return 1;
     }
     if (rc < 0)
         return die("%s%s", err, "");
     if (!seen_train_until)
         return die("missing required option --train-until=SECONDS%s%s", "", "");
-    cfg.hidden = (int)hidden;
-    cfg.taps = (int)taps;
-    cfg.alpha = (float)alpha;
-    cfg.seed = (uint32_t)seed;
-    cfg.input_mode = (elm_input_mode_t)input_mode;
-    cfg.bias = seen_bias ? (float)bias : (cfg.input_mode == ELM_INPUT_GRF_BINARY ? 0.5f : 0.0f);
-    if (elm_init(&net, &cfg) != 0)
-        return die("invalid network configuration%s%s", "", "");
+    cfg->hidden = (int)hidden;
+    cfg->taps = (int)taps;
+    cfg->alpha = (float)alpha;
+    cfg->seed = (uint32_t)seed;
+    cfg->input_mode = (elm_input_mode_t)input_mode;
+    cfg->bias = seen_bias ? (float)bias : (cfg->input_mode == ELM_INPUT_GRF_BINARY ? 0.5f : 0.0f);
+    return 0;
+}
 
-    static const char *const cols[21] = {
-        "t", "u0", "u1", "u2", "u3", "y0", "y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8",
-        "y9", "y10", "y11", "y12", "y13", "y14", "y15"};
-    csv_table_t tab;
-    if (csv_read(stdin, cols, 21, &tab, err, sizeof err) != 0)
-        return die("stdin %s%s", err, "");
+/* Squared error and range of the rows after the cut (the NRMSE's parts). */
+typedef struct {
+    double se, lo, hi;
+    long n;
+} nrmse_acc_t;
 
+/* Every row: train (t < train_until) or predict, write the prediction. */
+static void run_rows(const csv_table_t *tab, double train_until, nrmse_acc_t *acc)
+{
     printf("t");
     for (int o = 0; o < ELM_NUM_OUTPUTS; o++) printf(",yhat%d", o);
     printf("\n");
-    double se = 0.0, lo = INFINITY, hi = -INFINITY;
-    long ntest = 0;
-    for (long r = 0; r < tab.rows; r++) {
-        const double *row = &tab.data[r * 21];
+    *acc = (nrmse_acc_t){ 0.0, INFINITY, -INFINITY, 0 };
+    for (long r = 0; r < tab->rows; r++) {
+        const double *row = &tab->data[r * CSV_COLUMNS];
         float grf[4], y[16], yh[16];
         for (int i = 0; i < 4; i++) grf[i] = (float)row[1 + i];
         for (int o = 0; o < 16; o++) y[o] = (float)row[5 + o];
@@ -104,19 +108,40 @@ int main(int argc, char **argv)
         if (!train) {
             for (int o = 0; o < 16; o++) {
                 const double dv = (double)yh[o] - (double)y[o];
-                se += dv * dv;
-                lo = fmin(lo, fmin((double)y[o], (double)yh[o]));
-                hi = fmax(hi, fmax((double)y[o], (double)yh[o]));
+                acc->se += dv * dv;
+                acc->lo = fmin(acc->lo, fmin((double)y[o], (double)yh[o]));
+                acc->hi = fmax(acc->hi, fmax((double)y[o], (double)yh[o]));
             }
-            ntest++;
+            acc->n++;
         }
     }
+}
+
+int main(int argc, char **argv)
+{
+    elm_config_t cfg;
+    double train_until = 0.0;
+    const int rc = parse_options(argc, argv, &cfg, &train_until);
+    if (rc != 0)
+        return rc == 1 ? 0 : 2;
+    if (elm_init(&net, &cfg) != 0)
+        return die("invalid network configuration%s%s", "", "");
+    static const char *const cols[CSV_COLUMNS] = {
+        "t", "u0", "u1", "u2", "u3", "y0", "y1", "y2", "y3", "y4", "y5", "y6", "y7", "y8",
+        "y9", "y10", "y11", "y12", "y13", "y14", "y15"};
+    csv_table_t tab;
+    char err[512];
+    if (csv_read(stdin, cols, CSV_COLUMNS, &tab, err, sizeof err) != 0)
+        return die("stdin %s%s", err, "");
+    nrmse_acc_t acc;
+    run_rows(&tab, train_until, &acc);
+    const long rows = tab.rows;
     csv_free(&tab);
     if (fflush(stdout) != 0)
         return die("cannot write the output%s%s", "", "");
-    if (ntest > 0 && hi > lo)
+    if (acc.n > 0 && acc.hi > acc.lo)
         fprintf(stderr, "NRMSE %.6f over %ld rows with t >= %g (%ld training rows)\n",
-                sqrt(se / (16.0 * (double)ntest)) / (hi - lo), ntest, train_until, tab.rows - ntest);
+                sqrt(acc.se / (16.0 * (double)acc.n)) / (acc.hi - acc.lo), acc.n, train_until, rows - acc.n);
     else
         fprintf(stderr, "NRMSE n/a: no rows with t >= %g\n", train_until);
     return 0;
