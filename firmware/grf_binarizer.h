@@ -1,6 +1,6 @@
 /*
  * grf_binarizer.h - contact detection used by the original robot experiments
- * (paper-notes.md 9.2): per foot, the mean of the last `window` vertical GRF
+ * (docs/reference/paper.md §9.2): per foot, the mean of the last `window` vertical GRF
  * samples (current one included; the history starts at zero) is compared
  * with `threshold`; the output is `high` above it and 0 otherwise.
  * The ELM uses it as an optional pre-processing stage in front of the same

@@ -1,6 +1,6 @@
 /*
  * impedance.c - the paper's joint compliance law (eq. 1) with the RCF
- * simulation gain sets (paper-notes 9.12, hyq-model 9): the stance set has a
+ * simulation gain sets (docs/reference/controllers.md §1, docs/reference/paper.md §9.12): the stance set has a
  * softer knee so the leg yields at touchdown; the swing set tracks the arc.
  */
 #include "impedance.h"

@@ -1,5 +1,5 @@
 /*
- * leg_kinematics.c - closed-form kinematics of one HyQ leg, reference/hyq-model.md
+ * leg_kinematics.c - closed-form kinematics of one HyQ leg, docs/reference/hyq.md
  * section 5.  Each leg moves in the plane that contains its HAA axis (no lateral
  * HAA-HFE offset), so FK is a planar two-link arm (HFE, KFE) rotated by HAA.
  * All geometry comes from the URDF through the generated header.

@@ -2,7 +2,7 @@
  * leg_kinematics.h - closed-form kinematics of one HyQ leg (HAA, HFE, KFE).
  * Positions are of the foot-sphere centre in the trunk frame (x forward, y left,
  * z up).  Geometry comes from the generated hyq_robot_params.h (URDF).
- * Conventions: docs/architecture.md and ../reference/hyq-model.md section 5.
+ * Conventions: docs/architecture.md and docs/reference/hyq.md §1, §5.
  */
 #ifndef HYQ_LEG_KINEMATICS_H
 #define HYQ_LEG_KINEMATICS_H

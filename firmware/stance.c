@@ -6,7 +6,7 @@
  *
  * Defaults, fixed before any experiment (the paper gives no values; see
  * docs/locomotion.md):
- *   window 8 ticks = 32 ms at 250 Hz: hyq-model/paper-notes 11 suggest 5-10
+ *   window 8 ticks = 32 ms at 250 Hz: docs/reference/paper.md §11: 5-10 suggested
  *     ticks; 32 ms is ~5 % of the 0.625 s gait period, so it rejects tick-level
  *     jitter of the network output while delaying events by only a few ticks.
  *   threshold 0.02 m: 20 % of the 10 cm step height (the suggested 1-2 cm range,

@@ -1,5 +1,5 @@
 /*
- * standing_pose.h - the SRDF "standing" posture of HyQ (reference/hyq-model.md
+ * standing_pose.h - the SRDF "standing" posture of HyQ (docs/reference/hyq.md
  * section 6: SRDF "standing", yarf, go0, impedance-controller "home").
  * The nominal foot positions of the trot generator and the trunk controller's
  * standing height are computed from this pose by forward kinematics.

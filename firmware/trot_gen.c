@@ -1,5 +1,5 @@
 /*
- * trot_gen.c - the explicit flat-ground trot of reference/hyq-model.md
+ * trot_gen.c - the explicit flat-ground trot of docs/reference/controllers.md
  * section 10.2: a function of the gait clock only (no feedback), which is what
  * makes it usable as the paper's predictive stance estimator (PSE).
  */
@@ -19,7 +19,7 @@ static const float k_sign_y[HYQ_NUM_LEGS] = { 1.0f, -1.0f, 1.0f, -1.0f };
 
 void trot_params_default(trot_params_t *p)
 {
-    p->freq_hz = 1.6f;          /* hyq-model 10.2: 1.4-1.7 Hz; Fig. 5 gait */
+    p->freq_hz = 1.6f;          /* docs/reference/controllers.md §4: 1.4-1.7 Hz; Fig. 5 gait */
     p->duty = 0.6f;             /* paper Fig. 5: stance bars 2.4 of 4.0 units */
     p->step_height = 0.10f;     /* the paper's 10 cm */
     p->speed = 0.0f;            /* trotting in place */

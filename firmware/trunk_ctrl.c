@@ -1,6 +1,6 @@
 /*
  * trunk_ctrl.c - the trunk controller in the force-distribution form of
- * reference/hyq-model.md section 11.2:
+ * docs/reference/controllers.md §7:
  *   W_d = [F_d; T_d],  F_d = (0, 0, m g + Kp_z (z_des - z) - Kd_z zd),
  *                      T_d = Kp (rpy_des - rpy) - Kd omega
  *   F*  = D A^T (A D A^T + lambda^2 I6)^-1 W_d,   A = [I3 ...; [p_i - c]x ...]
@@ -34,7 +34,7 @@ float trunk_standing_height(void)
 
 void trunk_params_default(trunk_params_t *p)
 {
-    /* RCF [TrunkController] (paper-notes 9.12, hyq-model 9). */
+    /* RCF [TrunkController] (docs/reference/controllers.md §1). */
     p->kp_rpy[0] = 1000.0f; p->kd_rpy[0] = 150.0f;
     p->kp_rpy[1] = 1000.0f; p->kd_rpy[1] = 150.0f;
     p->kp_rpy[2] = 100.0f;  p->kd_rpy[2] = 100.0f;
@@ -44,11 +44,11 @@ void trunk_params_default(trunk_params_t *p)
     for (int k = 0; k < 3; ++k) { p->com_offset[k] = 0.0f; p->rpy_des[k] = 0.0f; }
     /* lambda^2 = 1e-4 against eigenvalues of A A^T of 0.1..4 (m^2 and 1): the
      * four-leg solution loses < 0.1 %, while the rank-5 two-leg (diagonal)
-     * case stays solvable in float32 (hyq-model 11.4; test_trunk_ctrl). */
+     * case stays solvable in float32 (docs/reference/controllers.md §9; test_trunk_ctrl). */
     p->lambda = 0.01f;
-    p->ramp_s = 0.03f;          /* hyq-model 11.2: 20-50 ms */
+    p->ramp_s = 0.03f;          /* docs/reference/controllers.md §7: 20-50 ms */
     p->fz_max = 1500.0f;
-    p->mu = 0.8f;               /* ground friction of the ODE setup (hyq-model 13.1) */
+    p->mu = 0.8f;               /* ground friction of the ODE setup (docs/reference/hyq.md §9) */
     p->g = 9.81f;
 }
 

@@ -36,8 +36,8 @@ constexpr double kStanding[HYQ_SIM_JOINTS] = HYQ_STANDING_POSE_INIT_RAD;
 
 constexpr double kGravity = 9.81;            /* m/s^2 */
 
-/* Ground contact as a spring-damper through ODE's ERP/CFM (hyq-model.md
- * section 13.2): the Gazebo HyQ values, stable at 1 ms with QuickStep.
+/* Ground contact as a spring-damper through ODE's ERP/CFM (docs/reference/hyq.md
+ * §9): the Gazebo HyQ values, stable at 1 ms with QuickStep.
  * mu 0.8 = Gazebo ground (the min of ground 0.8 and foot 1.0). */
 constexpr double kContactStiffness = 1e6;    /* N/m */
 constexpr double kContactDamping = 100.0;    /* N s/m */
@@ -57,7 +57,7 @@ constexpr double kJointCFM = 1e-9;
 /* Trunk collision box: the URDF trunk collision is a mesh we do not have.
  * Torso of the HyQ manual (1.0 m long, 0.18 m high, bottom 0.085 m below the
  * trunk origin), 0.26 m wide between the 0.34 m top and 0.18 m bottom of its
- * trapezoid section (hyq-model.md sections 2 and 13.3). Only for falls. */
+ * trapezoid section (docs/reference/hyq.md §2, §9). Only for falls. */
 constexpr double kTrunkBoxSize[3] = {1.0, 0.26, 0.18};
 constexpr double kTrunkBoxCentre[3] = {0.0, 0.0, 0.005};
 

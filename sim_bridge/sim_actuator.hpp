@@ -5,7 +5,7 @@
  * The lag is discretised exactly for a command held over the physics step:
  *   tau_{k+1} = a tau_k + (1 - a) tau_cmd,  a = exp(-dt / T),  T = 1 / (2 pi f).
  * The published HyQ torque loops have about 40 Hz closed-loop bandwidth
- * (hyq-model.md section 7); f <= 0 gives an ideal torque source.
+ * (docs/reference/hyq.md §7); f <= 0 gives an ideal torque source.
  */
 #ifndef HYQ_SIM_ACTUATOR_HPP
 #define HYQ_SIM_ACTUATOR_HPP

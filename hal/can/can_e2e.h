@@ -32,7 +32,7 @@ uint8_t hyq_e2e_crc(const uint8_t *payload, size_t len, uint8_t data_id);
  * len >= HYQ_E2E_MIN_LEN. */
 void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t counter);
 
-/* Counter rule (tolerant, opendbc's leaky bucket; conventions.md section 6):
+/* Counter rule (tolerant, opendbc's leaky bucket; docs/reference/conventions.md §6):
  * every message keeps a bucket of wrong counters, +1 for each unexpected
  * counter, -1 for each expected one, clamped to [0, MAX_WRONG_COUNTERS].
  *   last + 1                      accepted (bucket - 1)

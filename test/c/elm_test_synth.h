@@ -58,7 +58,7 @@ static inline void synth_trot(long k, double noise_n, uint32_t *noise_state,
     }
 }
 
-/* NRMSE as in paper-notes.md 9.10: one RMSE over all channels and samples,
+/* NRMSE as in docs/reference/paper.md §9.10: one RMSE over all channels and samples,
  * divided by the overall range (max - min over targets and predictions). */
 typedef struct { double se, lo, hi; long n; } synth_nrmse_t;
 

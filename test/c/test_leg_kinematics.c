@@ -1,6 +1,6 @@
 /*
  * test_leg_kinematics.c - closed-form FK / Jacobian / IK of firmware/leg_kinematics.c
- * against the check values of reference/hyq-model.md section 5, finite
+ * against the check values of docs/reference/hyq.md §5, finite
  * differences, IK round trips inside the URDF limits and velocity IK vs J.
  */
 #include <stdarg.h>
@@ -41,7 +41,7 @@ static float leg_plane_reach(const float q[3])
 static void test_standing_pose_check_values(void **state)
 {
     (void)state;
-    /* hyq-model 5: standing pose -> foot (+-0.3708, +-0.3241, -0.5775). */
+    /* docs/reference/hyq.md §5: standing pose -> foot (+-0.3708, +-0.3241, -0.5775). */
     for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg) {
         float q[3], p[3];
         hyq_standing_leg(leg, q);
@@ -83,7 +83,7 @@ static void test_other_check_values(void **state)
 static void test_sign_conventions(void **state)
 {
     (void)state;
-    /* hyq-model 1: HAA > 0 moves the foot toward the midline; HFE > 0 swings it backward. */
+    /* docs/reference/hyq.md §1: HAA > 0 moves the foot toward the midline; HFE > 0 swings it backward. */
     for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg) {
         float q[3], p0[3], p1[3];
         hyq_standing_leg(leg, q);

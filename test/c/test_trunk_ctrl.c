@@ -71,7 +71,7 @@ static void test_defaults(void **state)
     assert_float_equal(p.kp_z, 5000.0f, 0.0f);
     assert_float_equal(p.kd_z, 800.0f, 0.0f);
     assert_float_equal(p.mass, HYQ_TOTAL_MASS, 0.0f);
-    assert_float_equal(p.z_des, 0.5775f + 0.02175f, 1e-4f);   /* hyq-model 6: 0.599 m */
+    assert_float_equal(p.z_des, 0.5775f + 0.02175f, 1e-4f);   /* docs/reference/hyq.md §6: 0.599 m */
 }
 
 static void test_four_feet_static_support(void **state)
@@ -92,7 +92,7 @@ static void test_four_feet_static_support(void **state)
     assert_float_equal(F[0], 0.0f, 0.5f);
     assert_float_equal(F[1], 0.0f, 0.5f);
     for (int k = 0; k < 3; ++k) assert_float_equal(T[k], 0.0f, 0.5f);
-    /* hyq-model 6: 212.8 N per foot; front HAA +24.9, HFE -0.6, KFE +49.2 N m,
+    /* docs/reference/hyq.md §6: 212.8 N per foot; front HAA +24.9, HFE -0.6, KFE +49.2 N m,
      * hind HAA +24.9, HFE +0.6, KFE -49.2 N m. */
     for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg) {
         assert_float_equal(t.f_foot[leg][2], 212.8f, 0.5f);
@@ -109,7 +109,7 @@ static void test_com_offset_loads_front_feet(void **state)
     (void)state;
     trunk_params_t p;
     trunk_params_default(&p);
-    p.com_offset[0] = 0.039f;            /* the URDF's standing CoM (hyq-model 3) */
+    p.com_offset[0] = 0.039f;            /* the URDF's standing CoM (docs/reference/hyq.md §3) */
     trunk_ctrl_t t;
     trunk_ctrl_init(&t, &p, DT);
     hyq_sensors_t s;
@@ -124,7 +124,7 @@ static void test_com_offset_loads_front_feet(void **state)
 }
 
 /* The wrench two point contacts cannot produce: a moment about the line through
- * the feet.  v = (r1 x u, u) with u along the diagonal (hyq-model 11.4). */
+ * the feet.  v = (r1 x u, u) with u along the diagonal (docs/reference/controllers.md §9). */
 static void unrealisable_direction(const hyq_sensors_t *s, const float com[3], int l1, int l2,
                                    float v[6])
 {
@@ -215,7 +215,7 @@ static void test_two_diagonal_feet_stay_bounded(void **state)
     assert_true(fmax < 2.0f * mg);
     assert_true(err < 0.01f);
     assert_true(fz_err < 0.01f);
-    /* How the choice of lambda was made (hyq-model 11.4): report the sweep. */
+    /* How the choice of lambda was made (docs/reference/controllers.md §9): report the sweep. */
     const float lambdas[] = { 1e-4f, 1e-3f, 3e-3f, 1e-2f, 3e-2f, 1e-1f, 3e-1f };
     for (size_t i = 0; i < sizeof lambdas / sizeof lambdas[0]; ++i) {
         check_diagonal(lambdas[i], DIAG_A, HYQ_LF, HYQ_RH, &fmax, &err, &fz_err);

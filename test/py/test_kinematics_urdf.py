@@ -135,7 +135,7 @@ def test_fk_and_jacobian_match_urdf_chain(urdf_legs):
 
 
 def test_standing_pose_from_urdf_chain(urdf_legs):
-    """The URDF chain itself reproduces the hyq-model.md section 5 check value,
+    """The URDF chain itself reproduces the docs/reference/hyq.md §5 check value,
     so the comparison above is anchored to the published numbers too."""
     p, _ = urdf_legs[0].fk_and_jacobian(np.array([-0.2, 0.75, -1.5]))
     np.testing.assert_allclose(p, [0.3708, 0.3241, -0.5775], atol=1e-4)

@@ -93,7 +93,7 @@ def test_fall_detection(z, roll, pitch, fell):
 def test_fk_reads_urdf_and_matches_reference_pose():
     g = hm.leg_geometry()
     assert (g.d0, g.l1, g.l2) == pytest.approx((0.08, 0.35, 0.346))
-    stand = [-0.2, 0.75, -1.5] * 2 + [-0.2, -0.75, 1.5] * 2     # hyq-model.md sec. 5 check values
+    stand = [-0.2, 0.75, -1.5] * 2 + [-0.2, -0.75, 1.5] * 2     # docs/reference/hyq.md §5 check values
     p = hm.foot_positions(stand, g)[0]
     np.testing.assert_allclose(np.abs(p), np.tile([0.3708, 0.3241, 0.5775], (4, 1)), atol=1e-4)
     np.testing.assert_allclose(p[:, 1] > 0, [True, False, True, False])

@@ -1,7 +1,7 @@
 /*
  * test_sim_joint_signs.c - the simulated joints follow the URDF conventions:
  * foot positions of the ODE bodies agree with an independent closed-form chain
- * (hyq-model.md section 5, geometry from the generated URDF header), both when
+ * (docs/reference/hyq.md §5, geometry from the generated URDF header), both when
  * posed kinematically and after the physics moved the legs; positive HFE
  * swings the foot backward, positive HAA moves it to the midline, the front
  * knee lives at negative angles.
@@ -91,7 +91,7 @@ static void test_standing_pose_check_values(void **state)
     assert_non_null(s);
     hyq_sim_state_t st;
     hyq_sim_read(s, &st);
-    /* hyq-model.md section 5: foot at (+-0.3708, +-0.3241, -0.5775). */
+    /* docs/reference/hyq.md §5: foot at (+-0.3708, +-0.3241, -0.5775). */
     for (int leg = 0; leg < 4; ++leg) {
         double p[3];
         foot_in_trunk(s, &st, leg, p);

@@ -101,7 +101,7 @@ static void test_pd_stand_carries_the_weight(void **state)
         }
     }
     /* The load split locates the centre of mass (statics: sum F_i p_i = W c);
-     * hyq-model.md section 3 derives (0.039, 0.015) m in the trunk frame from
+     * docs/reference/hyq.md §3 derives (0.039, 0.015) m in the trunk frame from
      * the URDF.  This checks the fused masses and CoMs of the ODE bodies. */
     double cx = 0.0, cy = 0.0;
     for (int l = 0; l < HYQ_SIM_FEET; ++l) {

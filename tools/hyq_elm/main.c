@@ -8,7 +8,7 @@
  * in.csv: header, columns t,u0..u3,y0..y15 (time [s], 4 GRFs [N], 16 targets in
  * the order of firmware/elm.h), one row per tick.  Rows with t < SECONDS train
  * (the a-posteriori prediction is written), all rows predict.  out.csv:
- * t,yhat0..yhat15.  stderr: NRMSE of the rows after the cut (paper-notes 9.10:
+ * t,yhat0..yhat15.  stderr: NRMSE of the rows after the cut (docs/reference/paper.md §9.10:
  * one RMSE over all 16 channels / overall range of targets and predictions).
  * Errors (bad option, bad value, bad CSV) -> one line on stderr, exit 2.
  */

@@ -66,7 +66,7 @@ def leg_geometry(urdf=URDF):
 
 
 def foot_positions(q, geom):
-    """(N, 12) joints -> (N, 4, 3) foot-sphere centres in the trunk frame (hyq-model.md sec. 5)."""
+    """(N, 12) joints -> (N, 4, 3) foot-sphere centres in the trunk frame (docs/reference/hyq.md §5)."""
     q = np.atleast_2d(np.asarray(q, dtype=np.float64)).reshape(-1, 4, 3)
     q0, q1, q2 = q[..., 0], q[..., 1], q[..., 2]
     a = geom.l1 * np.sin(q1) + geom.l2 * np.sin(q1 + q2)
