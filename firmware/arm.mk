@@ -5,7 +5,7 @@
 #                       build/firmware-arm.json
 #   make test-c         also runs build/arm/test_arm_replay: the image under
 #                       qemu (mps2-an386, semihosting) against the host build
-#                       (rules in test/arm/arm.mk, included after hal/*.mk)
+#                       (rules in test/arm/arm.mk)
 #   make bench          also runs bench-arm: instructions per tick (qemu -icount;
 #                       rules and scripts in test/bench/)
 #
@@ -24,7 +24,7 @@ ARM_ARCH    := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb
 ARM_FP      := -ffp-contract=off
 ARM_CFLAGS  := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion -O2 -g \
                $(ARM_ARCH) $(ARM_FP) -ffunction-sections -fdata-sections \
-               -Ifirmware -Ifirmware/target -I$(GEN)
+               -Ifirmware/target $(FW_INC)
 ARM_LD      := firmware/target/m4_image.ld
 # nano.specs: newlib-nano's libc and libm; no nosys.specs and no _sbrk of our
 # own, so anything that pulls in the heap allocator (it needs _sbrk) cannot link.
@@ -36,7 +36,6 @@ ARM_VFLAGS_std  :=
 ARM_VFLAGS_fast := -DHYQ_FAST_TANH -include firmware/target/fast_tanh_override.h
 # fma: gcc's default contraction (vfma), for the instruction count only.
 ARM_VFLAGS_fma  := -ffp-contract=fast
-ARM_TGT_HDRS := $(wildcard firmware/target/*.h)
 
 $(BUILD)/.arm-deps-ok: tools/setup_deps.sh
 	@mkdir -p $(BUILD)
@@ -45,29 +44,28 @@ $(BUILD)/.arm-deps-ok: tools/setup_deps.sh
 
 # $(1) = variant: std or fast
 define ARM_VARIANT
-$(ARM_DIR)/$(1)/fw/%.o: firmware/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS) $(BUILD)/.arm-deps-ok
+$(ARM_DIR)/$(1)/fw/%.o: firmware/%.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
 	@mkdir -p $$(dir $$@)
-	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) -c $$< -o $$@
-$(ARM_DIR)/$(1)/tgt/%.o: firmware/target/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS) $(BUILD)/.arm-deps-ok
+	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
+$(ARM_DIR)/$(1)/tgt/%.o: firmware/target/%.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
 	@mkdir -p $$(dir $$@)
-	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
 # The same hot-loop flags as the host build (firmware/elm.mk).
 $(ARM_DIR)/$(1)/fw/elm.o $(ARM_DIR)/$(1)/fw/rls.o: ARM_CFLAGS += -funroll-loops
 $(ARM_DIR)/$(1)/hyq_replay.elf: $(patsubst %,$(ARM_DIR)/$(1)/fw/%.o,$(ARM_FW_NAMES)) \
                                  $(patsubst %,$(ARM_DIR)/$(1)/tgt/%.o,$(ARM_TGT)) $(ARM_LD)
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map=$$(basename $$@).map -o $$@ $$(filter %.o,$$^) $(ARM_LIBS)
-	@if $(ARM_NM) $$@ | grep -iE ' T (malloc|_malloc_r|_sbrk)$$$$' >/dev/null; then \
-	    echo "error: the image contains the heap" >&2; rm -f $$@; exit 1; fi
+	@$(NO_HEAP) --nm $(ARM_NM) $$@ || { rm -f $$@; exit 1; }
 # The host build of the same harness (its host main is test/arm/replay_main_host.c).
-$(ARM_DIR)/$(1)/host/%.o: firmware/target/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+$(ARM_DIR)/$(1)/host/%.o: firmware/target/%.c | $(FW_GEN_HDR)
 	@mkdir -p $$(dir $$@)
-	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
-$(ARM_DIR)/$(1)/host/%.o: test/arm/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
+$(ARM_DIR)/$(1)/host/%.o: test/arm/%.c | $(FW_GEN_HDR)
 	@mkdir -p $$(dir $$@)
-	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
-$(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(ARM_TGT_HDRS)
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
+$(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c | $(FW_GEN_HDR)
 	@mkdir -p $$(dir $$@)
-	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) -c $$< -o $$@
+	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
 $(ARM_DIR)/$(1)/host_fw/elm.o $(ARM_DIR)/$(1)/host_fw/rls.o: FW_CFLAGS += -funroll-loops
 endef
 $(eval $(call ARM_VARIANT,std))
@@ -83,9 +81,9 @@ $(ARM_DIR)/fast/hyq_replay_host: $(ARM_DIR)/fast/host/replay_core.o $(ARM_DIR)/f
 	$(CC) -o $@ $^ -lm
 
 # Sizes of the controller's parts as the target compiler sees them.
-$(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c $(GEN)/hyq_robot_params.h $(wildcard firmware/*.h) $(BUILD)/.arm-deps-ok
+$(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
 	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
+	$(ARM_CC) $(ARM_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 .PHONY: firmware-arm
 firmware-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/mem_layout.o

@@ -1,13 +1,18 @@
-# test/bench: every benchmark (make bench); each writes one JSON object into
-# build/bench/, merged into build/bench.json.  Timing lives here, never in a
-# test's pass/fail.
-#   bench-ctrl   one controller tick (host)       bench-trial  whole trials, campaign throughput
-#   bench-sim    the simulator alone               bench-elm    ELM: firmware vs Eigen vs numpy
-#   bench-can    what the bus costs per trial      bench-arm    instructions per tick on the M4 (qemu)
+# test/bench/bench.mk - BENCH_TARGETS: every benchmark (make bench); each writes
+# one JSON object into build/bench/, merged into build/bench.json.  Timing
+# lives here, never in a test's pass/fail.
+## Benchmarks (timing lives here, never in a test's pass/fail)
+##   make bench         every bench-* below; merged into build/bench.json
+##   make bench-ctrl    one controller tick on the host                           ~10 s
+##   make bench-trial   a 180 s target trot, a full trial, the campaign's throughput  ~3 min
+##   make bench-sim     the simulator alone (180 s of standing)                   ~10 s
+##   make bench-elm     the ELM: firmware vs Eigen vs numpy                       ~30 s
+##   make bench-can     what the bus costs per trial, the bus-load budget         ~1 min
+##   make bench-arm     instructions and modelled cycles per tick on the M4 (qemu) ~5 min
 
 $(BUILD)/bench_bin/bench_ctrl: test/bench/bench_ctrl.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) $< -o $@ $(BUILD)/libhyqfw.a -lm
+	$(CC) $(HOST_CFLAGS) $(FW_INC) $(DEPFLAGS) $< -o $@ $(BUILD)/libhyqfw.a -lm
 
 .PHONY: bench-ctrl bench-trial
 bench-ctrl: $(BUILD)/bench_bin/bench_ctrl
@@ -25,25 +30,25 @@ bench-trial: hyq_ctrl $(VENV)/.ok
 	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-2 --jobs=2 --no-plots --out=$(BUILD)/bench/campaign > /dev/null
 	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign > $(BUILD)/bench/trial.json
 	@cat $(BUILD)/bench/trial.json
-BENCH_RUNS += bench-ctrl bench-trial
+BENCH_TARGETS := bench-ctrl bench-trial
 
 # ---- the simulator alone: 180 s of PD standing
-$(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a sim_bridge/hyq_sim.h
+$(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) $< -o $@ $(BUILD)/libhyqsim.a $(SIM_LIBS)
+	$(CC) $(HOST_CFLAGS) $(SIM_INC) $(DEPFLAGS) $< -o $@ $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a $(SIM_LIBS)
 
 .PHONY: bench-sim
 bench-sim: $(BUILD)/bench_bin/bench_sim
 	@mkdir -p $(BUILD)/bench
 	$< $(URDF) $(BUILD)/bench/sim.json
 	@cat $(BUILD)/bench/sim.json
-BENCH_RUNS += bench-sim
+BENCH_TARGETS += bench-sim
 
 # ---- the ELM: firmware, the Eigen reference (test/ref/) and numpy
-$(BUILD)/bench_bin/bench_elm.o: test/bench/bench_elm.cpp test/ref/elm_ref.hpp test/c/elm_test_synth.h $(wildcard firmware/*.h)
+$(BUILD)/bench_bin/bench_elm.o: test/bench/bench_elm.cpp | $(FW_GEN_HDR)
 	@mkdir -p $(dir $@)
-	$(CXX) $(CXXFLAGS) -Itest/ref -Itest/c -c $< -o $@
-$(BUILD)/bench_bin/bench_elm: $(BUILD)/bench_bin/bench_elm.o $(BUILD)/test/ref/elm_ref.o $(BUILD)/libhyqfw.a
+	$(CXX) $(CXXFLAGS) $(FW_INC) -Itest/ref -Itest/c $(DEPFLAGS) -c $< -o $@
+$(BUILD)/bench_bin/bench_elm: $(BUILD)/bench_bin/bench_elm.o $(REF_DIR)/elm_ref.o $(BUILD)/libhyqfw.a
 	$(CXX) $^ -o $@ -lm
 
 # One run measures all three implementations; only elm.json lands in build/bench/.
@@ -54,7 +59,7 @@ bench-elm: $(BUILD)/bench_bin/bench_elm $(VENV)/.ok
 	$(PY) test/bench/bench_elm_numpy.py $(BUILD)/bench_bin/bench_elm_c.json > $(BUILD)/bench/elm.json.tmp
 	@mv $(BUILD)/bench/elm.json.tmp $(BUILD)/bench/elm.json
 	@cat $(BUILD)/bench/elm.json
-BENCH_RUNS += bench-elm
+BENCH_TARGETS += bench-elm
 
 # ---- the bus: what the codec costs per trial, the bus-load budget
 .PHONY: bench-can
@@ -62,7 +67,7 @@ bench-can: hyq_ctrl $(VENV)/.ok
 	@mkdir -p $(BUILD)/bench
 	$(PY) test/bench/bench_can.py > $(BUILD)/bench/can.json
 	@cat $(BUILD)/bench/can.json
-BENCH_RUNS += bench-can
+BENCH_TARGETS += bench-can
 
 # ---- the Cortex-M4F image (built by firmware/arm.mk): instructions per tick
 # on the emulated M4 (-icount shift=0: 1 ns per instruction, counted by the
@@ -71,7 +76,7 @@ BENCH_RUNS += bench-can
 ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
 ARM_CYCLE_TICKS := 12
 bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
-           $(ARM_DIR)/trial_seq.bin $(VENV)/.pth-ok
+           $(ARM_DIR)/trial_seq.bin $(VENV)/.ok
 	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
 	@set -e; for v in std fast fma; do for m in trial target; do \
 	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
@@ -90,7 +95,7 @@ bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DI
 	$(PY) test/bench/arm/icount_summary.py $(ARM_DIR)/bench > $(BUILD)/bench/firmware_arm.json
 	@cat $(BUILD)/bench/firmware_arm.json
 .PHONY: bench-arm
-BENCH_RUNS += bench-arm
+BENCH_TARGETS += bench-arm
 
 # ---- the bus in real time over the vcan (the simulator paced at the control
 # rate of the wall clock): rate, jitter, round trip, deadline misses --
@@ -100,4 +105,4 @@ bench-hil: sim
 	@mkdir -p $(BUILD)/bench
 	HIL_BENCH=1 HIL_OUT=$(BUILD)/hil/bench tools/hil.sh
 	@cp $(BUILD)/hil/bench/hil_bench.json $(BUILD)/bench/hil.json
-BENCH_RUNS += bench-hil
+BENCH_TARGETS += bench-hil

@@ -8,14 +8,19 @@
 # (fuzz-regressions: an input that fails again fails make test, shown by
 # test/py/test_fuzz_regression_fails.py).
 # test/fuzz/<target>.lsan.supp: leak suppressions for third-party code (see the file).
+# Targets: csv (hyq_elm's reader), cli (the option parser), lcm_tick (the tick
+# record's decoder), urdf (the model loader), can_frame (the CAN receive side:
+# hyq_can_accept + hyq_can_read_*, with a make -> accept -> read round-trip
+# oracle; its seed corpus holds real frames of a vbus trial, written by
+# test/fuzz/can_frame_seeds.py).
 
 FUZZ_SECONDS       ?= 30
 FUZZ_SMOKE_RUNS    ?= 5000
 FUZZ_DIR   := $(BUILD)/fuzz
 FUZZ_REGRESSIONS := test/fuzz/regressions
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-FUZZ_INC   := $(INC) -Itools/hyq_elm
-FUZZ_TARGETS := csv cli lcm_tick urdf $(FUZZ_EXTRA_TARGETS)
+FUZZ_INC   := $(TEST_INC) -Itools/hyq_elm
+FUZZ_TARGETS := csv cli lcm_tick urdf can_frame
 
 $(FUZZ_DIR)/fuzz_csv: test/fuzz/fuzz_csv.c tools/hyq_elm/csv_reader.c tools/hyq_elm/csv_reader.h
 	@mkdir -p $(dir $@)
@@ -23,13 +28,17 @@ $(FUZZ_DIR)/fuzz_csv: test/fuzz/fuzz_csv.c tools/hyq_elm/csv_reader.c tools/hyq_
 $(FUZZ_DIR)/fuzz_cli: test/fuzz/fuzz_cli.c tools/common/cli.c tools/common/json_out.c tools/common/cli.h
 	@mkdir -p $(dir $@)
 	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) -o $@
-$(FUZZ_DIR)/fuzz_lcm_tick: test/fuzz/fuzz_lcm_tick.c $(GEN)/lcm/.ok
+$(FUZZ_DIR)/fuzz_lcm_tick: test/fuzz/fuzz_lcm_tick.c $(LCM_GEN)/.ok
 	@mkdir -p $(dir $@)
-	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) -Wno-unused-parameter $< $(GEN)/lcm/hyq_tick_t.c -o $@ -llcm
+	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) -Wno-unused-parameter $< $(LCM_GEN)/hyq_tick_t.c -o $@ -llcm
 $(FUZZ_DIR)/fuzz_urdf: test/fuzz/fuzz_urdf.cpp sim_bridge/sim_model.cpp sim_bridge/sim_model.hpp
 	@mkdir -p $(dir $@)
 	clang++-14 -std=c++17 $(FUZZ_FLAGS) $(FUZZ_INC) -I/usr/include/eigen3 $(filter %.cpp,$^) -o $@ \
 	    -lurdfdom_model -lconsole_bridge
+$(FUZZ_DIR)/fuzz_can_frame: test/fuzz/fuzz_can_frame.c hal/can/hyq_can_map.c hal/can/can_e2e.c $(CAN_GEN)/.ok \
+                           $(wildcard hal/can/*.h)
+	@mkdir -p $(dir $@)
+	clang-14 -std=c11 $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) $(CAN_GEN)/hyq_can.c -o $@
 
 FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
@@ -49,6 +58,10 @@ fuzz-regressions: fuzz-deps $(FUZZ_BINS)
 	        || { tail -30 $(FUZZ_DIR)/$$t.regressions.log; echo "fuzz $$t: a regression input FAILS again" >&2; exit 1; }; \
 	    tail -1 $(FUZZ_DIR)/$$t.regressions.log; \
 	done
+
+## Fuzzing
+##   make fuzz          every target for FUZZ_SECONDS (30) from the corpus; build/fuzz/fuzz.json
+##   make fuzz-regressions  the saved crash inputs, once each (part of fuzz-smoke)
 
 # $(1): libFuzzer limits, $(2): what they mean (for the log), $(3): 1 = start from
 # the checked-in corpus only (a fresh work directory)

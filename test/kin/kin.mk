@@ -1,6 +1,7 @@
-# test/kin: host helper that lets the pytest compare the firmware kinematics
-# with an independent URDF chain (test/py/test_kinematics_urdf.py).
-$(BUILD)/test/kin_dump: test/kin/kin_dump.c $(BUILD)/libhyqfw.a $(wildcard firmware/*.h)
+# test/kin/kin.mk - KIN_DUMP: the firmware's kinematics on stdin/stdout, so that
+# test/py/test_kinematics_urdf.py compares them with an independent URDF chain.
+
+KIN_DUMP := $(BUILD)/test/kin_dump
+$(KIN_DUMP): test/kin/kin_dump.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) $< -o $@ $(BUILD)/libhyqfw.a -lm
-EXTRA_TESTS += $(BUILD)/test/kin_dump
+	$(CC) $(HOST_CFLAGS) $(FW_INC) $(DEPFLAGS) $< -o $@ $(BUILD)/libhyqfw.a -lm

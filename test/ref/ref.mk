@@ -1,14 +1,11 @@
-# test/ref: the Eigen (double) reference of the firmware ELM + RLS and the test
-# comparing the two (the ELM benchmark, which also uses the reference, is in
-# test/bench/).  Appends to EXTRA_TESTS and TEST_RUNS (see the top-level Makefile).
+# test/ref/ref.mk - REF_TESTS: the Eigen (double) reference of the firmware's
+# ELM + RLS and the test comparing the two (the ELM benchmark, which uses the
+# reference too, is in test/bench/).
 
 REF_DIR := $(BUILD)/test/ref
-$(REF_DIR)/%.o: test/ref/%.cpp test/ref/elm_ref.hpp test/c/elm_test_synth.h $(wildcard firmware/*.h)
+$(REF_DIR)/%.o: test/ref/%.cpp | $(FW_GEN_HDR)
 	@mkdir -p $(dir $@)
-	$(CXX) $(CXXFLAGS) -Itest/c -c $< -o $@
-
+	$(CXX) $(CXXFLAGS) $(FW_INC) -Itest/c $(DEPFLAGS) -c $< -o $@
 $(REF_DIR)/test_elm_ref: $(REF_DIR)/test_elm_ref.o $(REF_DIR)/elm_ref.o $(BUILD)/libhyqfw.a
 	$(CXX) $^ -o $@ -lm
-
-EXTRA_TESTS += $(REF_DIR)/test_elm_ref
-TEST_RUNS   += $(REF_DIR)/test_elm_ref
+REF_TESTS := $(REF_DIR)/test_elm_ref
