@@ -106,5 +106,8 @@ static inline int hal_supports(const hal_t *h, hal_op_t op)
     return 0;
 }
 static inline const char *hal_name(const hal_t *h) { return h->ops->name; }
+/* The registry's backends that have an optional operation, as "--hal=a or
+ * --hal=b" (for messages: the list is never typed by hand). */
+void hal_backends_with(hal_op_t op, char *buf, size_t len);
 
 #endif

@@ -307,17 +307,20 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
             in_backend[i] = rc == 0;
             if (rc != 0 && bus_only) {
                 const char *kind = f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim";
+                char which[128];
+                hal_backends_with(HAL_OP_INJECT, which, sizeof(which));
                 if (inner->error[0])
                     snprintf(outer->error, sizeof(outer->error), "--fault=%s: %.200s", kind, inner->error);
                 else
-                    snprintf(outer->error, sizeof(outer->error),
-                             "--fault=%s needs a bus backend (--hal=vbus or --hal=can:IFACE), not --hal=%s", kind,
-                             hal_name(inner));
+                    snprintf(outer->error, sizeof(outer->error), "--fault=%s needs a bus backend (%s), not --hal=%s",
+                             kind, which, hal_name(inner));
                 return -ENOTSUP;
             }
         }
         if (f->kind == HAL_FAULT_PUSH && !hal_supports(inner, HAL_OP_PUSH)) {
-            snprintf(outer->error, sizeof(outer->error), "--fault=push needs a simulator in this process (--hal=ode)");
+            char which[128];
+            hal_backends_with(HAL_OP_PUSH, which, sizeof(which));
+            snprintf(outer->error, sizeof(outer->error), "--fault=push needs a simulator in this process (%s)", which);
             return -ENOTSUP;
         }
     }

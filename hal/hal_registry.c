@@ -50,6 +50,20 @@ void hal_close(hal_t *h)
     h->ops = NULL;
 }
 
+void hal_backends_with(hal_op_t op, char *buf, size_t len)
+{
+    size_t used = 0;
+    int found = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < NUM_BACKENDS && used < len; i++) {
+        const hal_t probe = { .ops = BACKENDS[i] };
+        if (!hal_supports(&probe, op))
+            continue;
+        const int n = snprintf(buf + used, len - used, "%s--hal=%s", found++ ? " or " : "", BACKENDS[i]->name);
+        used += n > 0 ? (size_t)n : 0;
+    }
+}
+
 void hal_list(char *buf, size_t len)
 {
     size_t used = 0;
