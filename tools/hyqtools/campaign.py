@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Run a grid of HyQ trials (stance x seeds x speeds x delays) and tabulate them.
 
-  campaign.py --stance=pse,rse --seeds=1-6 [--speeds=0,0.25] [--delays=K,...]
+  python -m hyqtools.campaign --stance=pse,rse --seeds=1-6 [--speeds=0,0.25] [--delays=K,...]
               --out=DIR [--jobs=N] [--ctrl=PATH] [--timeout=S]
               [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [-- CTRL-OPTIONS]
 
@@ -442,7 +442,7 @@ def plot_success_rate(path, rows):
 
 # ----------------------------------------------------------------- CLI
 def build_parser():
-    ap = argparse.ArgumentParser(prog="campaign.py", description=__doc__.split("\n")[0],
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.campaign", description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n".join(__doc__.split("\n")[2:]))
     ap.add_argument("--stance", default="pse,rse", help="arms, comma separated: pse,rse (default both)")

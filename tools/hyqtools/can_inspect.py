@@ -291,7 +291,7 @@ def main(argv=None):
 
 
 def _main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.can_inspect", description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("log", nargs="?", help="a CAN log (candump .log, .asc, .blf, ...)")
     ap.add_argument("--iface", help="inspect live traffic on this SocketCAN interface")

@@ -107,7 +107,7 @@ def tick_events(trial_dir):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.hil_check", description=__doc__.split("\n")[0])
     ap.add_argument("run")
     ap.add_argument("--json")
     ap.add_argument("--bench", action="store_true", help="report the real-time figures only")

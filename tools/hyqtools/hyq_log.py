@@ -9,8 +9,8 @@ A log cut short (process killed) is read up to its last complete event and
 flagged `truncated`; a log without HYQ_SUMMARY is flagged `complete = False`.
 
 Usage:
-  hyq_log.py LOG --info            what is in the log (LOG = file or trial dir)
-  hyq_log.py LOG --csv OUT.csv     every tick as a CSV row, with a header
+  python -m hyqtools.hyq_log LOG --info          what is in the log (LOG = file or trial dir)
+  python -m hyqtools.hyq_log LOG --csv OUT.csv   every tick as a CSV row, with a header
 Exit status: 0 ok, 2 bad input (missing file, not a HyQ log, bad option).
 """
 import argparse
@@ -364,7 +364,7 @@ def _progress_cb(enabled):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="hyq_log.py", description=__doc__.split("\n")[0],
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_log", description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("log", help="trial log (.lcmlog) or a trial dir holding trial.lcmlog")

@@ -8,7 +8,7 @@ original code). Per phase: sqrt(mean of r_k^2 over the phase ticks) / R, i.e. on
 RMSE over all ticks and channels of the phase. Smoothed curve: trailing moving
 average over one gait period.
 
-Usage: hyq_metrics.py LOG_OR_DIR   prints the metrics recomputed from the log as JSON.
+Usage: python -m hyqtools.hyq_metrics LOG_OR_DIR   prints the metrics recomputed from the log as JSON.
 Exit status: 0 ok, 2 bad input.
 """
 import argparse
@@ -260,7 +260,7 @@ def trial_metrics(log, fs=hyq_log.TICK_HZ, geom=None):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="hyq_metrics.py", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_metrics", description=__doc__.split("\n")[0])
     ap.add_argument("log", help="trial log (.lcmlog) or trial dir")
     args = ap.parse_args(argv)
     try:

@@ -287,7 +287,7 @@ def plot_trial(trial_dir, out_dir=None, leg="LF", window_s=5.0, cycles=4):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="plot_trial.py", description=__doc__.split("\n")[0],
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.plot_trial", description=__doc__.split("\n")[0],
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("dir", help="trial dir holding trial.lcmlog (and summary.json)")
     ap.add_argument("--out", help="write the PNGs here instead of DIR")
