@@ -555,11 +555,18 @@ static int bus_write_command(hal_t *h, const hyq_command_t *cmd)
     return 0;
 }
 
+/* The nodes' own count of rejected frames, from their last heartbeats (the largest). */
+static unsigned nodes_rejected_max(const hal_bus_t *b)
+{
+    unsigned m = 0;
+    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
+        m = b->node_rejected[n] > m ? b->node_rejected[n] : m;
+    return m;
+}
+
 static void write_stats(const hal_bus_t *b)
 {
-    unsigned nodes_rej = 0; /* the nodes' own count, from their last heartbeats */
-    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
-        nodes_rej = b->node_rejected[n] > nodes_rej ? b->node_rejected[n] : nodes_rej;
+    const unsigned nodes_rej = nodes_rejected_max(b);
     char line[2048];
     json_out_t j;
     json_init_line(&j, line, sizeof(line));
@@ -647,10 +654,7 @@ static int bus_health(hal_t *h, hal_health_t *out)
         rejected += hyq_can_rejected(&b->nodes.ep.stats);
         lost += b->nodes.ep.stats.lost;
     } else {
-        unsigned nodes_rej = 0; /* from their heartbeats */
-        for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
-            nodes_rej = b->node_rejected[n] > nodes_rej ? b->node_rejected[n] : nodes_rej;
-        rejected += nodes_rej;
+        rejected += nodes_rejected_max(b);
     }
     out->frames_rejected = rejected;
     out->frames_lost = lost;
