@@ -16,6 +16,7 @@
 
 #include "can/can_e2e.h"
 #include "can/can_frame_faults.h"
+#include "hyq_timing.h"
 #include "bus/can_sim_nodes.h"
 #include "can/hyq_can_map.h"
 #include "fault_codes.h"
@@ -212,11 +213,11 @@ static void test_frame_injector_is_seeded_and_spares_the_clock(void **state)
     hal_fault_spec_t c = spec("corrupt:0.1"), d = spec("dup:0.2"), o = spec("busoff:1:0.5"), k = spec("kill-sim:2");
     hal_fault_spec_t fr = spec("freeze:imu:1:1");
     for (can_ff_t *ff = &a; ff; ff = ff == &a ? &b : NULL) {
-        assert_int_equal(can_ff_add(ff, &c, 0.004), 0);
-        assert_int_equal(can_ff_add(ff, &d, 0.004), 0);
-        assert_int_equal(can_ff_add(ff, &o, 0.004), 0);
-        assert_int_equal(can_ff_add(ff, &k, 0.004), 0);
-        assert_int_equal(can_ff_add(ff, &fr, 0.004), -ENOTSUP);
+        assert_int_equal(can_ff_add(ff, &c, HYQ_TICK_S), 0);
+        assert_int_equal(can_ff_add(ff, &d, HYQ_TICK_S), 0);
+        assert_int_equal(can_ff_add(ff, &o, HYQ_TICK_S), 0);
+        assert_int_equal(can_ff_add(ff, &k, HYQ_TICK_S), 0);
+        assert_int_equal(can_ff_add(ff, &fr, HYQ_TICK_S), -ENOTSUP);
     }
     hyq_can_endpoint_t ep;
     hyq_can_endpoint_init(&ep, HYQ_CAN_MASK_CTRL);

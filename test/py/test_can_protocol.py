@@ -143,7 +143,7 @@ def test_can_inspect_clean_log_has_no_errors(vbus_trial, tmp_path):
     assert r["errors"] == 0 and r["syncs"] == 1000
     assert 50.0 < r["bus_load_at_250hz_worst_pct"] < 60.0
     sync = next(m for m in r["messages"] if m["name"] == "SYNC")
-    assert abs(sync["rate_hz"] - 250.0) < 0.5
+    assert abs(sync["rate_hz"] - hyq_log.TICK_HZ) < 0.5
     assert "errors: 0" in p.stdout
 
 

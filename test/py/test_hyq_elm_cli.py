@@ -7,12 +7,14 @@ import subprocess
 import numpy as np
 import pytest
 
+from hyqtools import firmware_params
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, "hyq_elm")
 HEADER = "t," + ",".join(f"u{i}" for i in range(4)) + "," + ",".join(f"y{i}" for i in range(16))
 
 
-def synthetic_trot(seconds, hz=250.0, gait_hz=1.6, duty=0.6, seed=0):
+def synthetic_trot(seconds, hz=firmware_params.TICK_HZ, gait_hz=1.6, duty=0.6, seed=0):
     """Trot GRFs (diagonal pairs alternate, half-sine loads 0..400 N, noise) and
     16 targets that are smooth periodic functions of each leg's gait phase."""
     rng = np.random.default_rng(seed)

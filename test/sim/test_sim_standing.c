@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include "hyq_robot_params.h"
+#include "hyq_timing.h"
 #include "sim_test_util.h"
 
 #define G 9.81
@@ -85,7 +86,7 @@ static void test_pd_stand_carries_the_weight(void **state)
     hyq_sim_state_t st;
     hyq_sim_read(s, &st);
     const double z0 = st.trunk_pos[2];
-    const int settle = 2 * 250, hold = 2 * 250;   /* 250 Hz ticks */
+    const int settle = HYQ_S_TO_TICKS(2), hold = HYQ_S_TO_TICKS(2);   /* 2 s each */
     for (int k = 0; k < settle; ++k) {
         test_pd_tick(s, q0, &st);
         assert_true(test_state_finite(&st));

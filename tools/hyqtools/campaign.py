@@ -431,7 +431,7 @@ def plot_success_rate(path, rows):
         ax.errorbar([x + off for x in xs], ys, yerr=[lo, hi], fmt="o-", color=ARM_COLORS[arm], capsize=3,
                     label="%s (n = %s per delay)" % (arm.upper(), "/".join(str(len(groups[d])) for d in xs)))
     ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("delay disturbance [ticks of 4 ms]")
+    ax.set_xlabel("delay disturbance [ticks of %g ms]" % (1e3 * firmware_params.TICK_S))
     ax.set_ylabel("trials that held the gait")
     ax.set_title("Success rate vs delay (Wilson 95 % intervals)")
     ax.legend(fontsize=8)
