@@ -6,7 +6,7 @@ Nothing here comes from the C code or the generated header: each leg's chain
 assembled from the URDF joint origins (xyz, rpy) and axes with numpy
 homogeneous transforms; the Jacobian is the geometric one, axis x (p - joint).
 The firmware side is reached through build/test/kin_dump (built by
-`make build/test/kin_dump`, listed in EXTRA_TESTS by test/kin/kin.mk).
+`make build/test/kin_dump`: KIN_DUMP of test/kin/kin.mk, built by make test-c and make test-py).
 """
 import pathlib
 import subprocess
@@ -105,7 +105,7 @@ def urdf_legs():
 def _run_kin_dump(lines):
     if not KIN_DUMP.exists():
         pytest.fail("%s is missing: build it with `make build/test/kin_dump` "
-                    "(it is part of EXTRA_TESTS, so `make test-c` builds it)" % KIN_DUMP)
+                    "(make test-c and make test-py build it)" % KIN_DUMP)
     out = subprocess.run([str(KIN_DUMP)], input="\n".join(lines) + "\n",
                          capture_output=True, text=True, check=True).stdout
     return np.array([[float(v) for v in row.split()] for row in out.strip().splitlines()])
