@@ -1,14 +1,14 @@
 # test/bench/bench.mk - BENCH_TARGETS: every benchmark (make bench); each writes
 # one JSON object into build/bench/, merged into build/bench.json.  Timing
 # lives here, never in a test's pass/fail.
-## Benchmarks (timing lives here, never in a test's pass/fail)
-##   make bench         every bench-* below; merged into build/bench.json
-##   make bench-ctrl    one controller tick on the host                           ~10 s
-##   make bench-trial   a 180 s target trot, a full trial, the campaign's throughput  ~3 min
-##   make bench-sim     the simulator alone (180 s of standing)                   ~10 s
-##   make bench-elm     the ELM: firmware vs Eigen vs numpy                       ~30 s
-##   make bench-can     what the bus costs per trial, the bus-load budget         ~1 min
-##   make bench-arm     instructions and modelled cycles per tick on the M4 (qemu) ~5 min
+## Benchmarks (timing lives here, never in a test's pass/fail; measured on the shared machine)
+##   make bench         every bench-* below; merged into build/bench.json      ~4-5 min
+##   make bench-ctrl    one controller tick on the host                        ~5 s
+##   make bench-trial   a 180 s target trot, a full trial, the campaign's throughput  ~1 min
+##   make bench-sim     the simulator alone (180 s of standing)                ~15 s
+##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
+##   make bench-can     what the bus costs per trial, the bus-load budget      ~30 s
+##   make bench-arm     instructions and modelled cycles per tick on the M4 (qemu) ~2.5 min
 
 $(BUILD)/bench_bin/bench_ctrl: test/bench/bench_ctrl.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
