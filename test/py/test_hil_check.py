@@ -1,4 +1,4 @@
-"""tools/hil_check.py tells candump's capture loss from bus errors.
+"""hyqtools.hil_check tells candump's capture loss from bus errors.
 
 A HIL run directory is made on the host without a vcan: the vbus trial is
 the "vcan" trial (the two are bit for bit the same by design) and its frame
@@ -16,7 +16,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 CTRL = REPO / "hyq_ctrl"
-CHECK = [sys.executable, str(REPO / "tools" / "hil_check.py")]
+CHECK = [sys.executable, "-m", "hyqtools.hil_check"]
 CTRL_IDS = {0x001, 0x002, 0x003, 0x022, 0x042, 0x062, 0x082}   # SYNC ARM HEARTBEAT_CTRL VALVE_CMD_*
 N_NODES = 6
 

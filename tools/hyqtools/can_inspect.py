@@ -280,7 +280,7 @@ def print_report(r, out=sys.stdout):
          sum(unk.values())))
     if r.get("capture_dropped"):
         w("the capture itself dropped %d frames (candump -d DROPCOUNT): counter gaps up to that are capture "
-          "loss, not bus errors (the nodes' own counters decide: tools/hil_check.py)\n" % r["capture_dropped"])
+          "loss, not bus errors (the nodes' own counters decide: hyqtools.hil_check)\n" % r["capture_dropped"])
 
 
 def main(argv=None):
