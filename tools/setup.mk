@@ -23,8 +23,9 @@ test-deps: $(BUILD)/.test-deps-ok
 # hyqtools.pth puts the project's Python package (tools/hyqtools, run as
 # `.venv/bin/python -m hyqtools.NAME`) and the LCM types generated from
 # hal/lcmtypes/ (build/gen/lcm/py) on the venv's path, so no tool or test
-# edits sys.path.
-VENV_PTH = printf '%s\n' "$(CURDIR)/tools" "$(CURDIR)/$(GEN)/lcm/py" \
+# edits sys.path.  Always the top build/ (hyqtools.paths looks there), also
+# from a sub-make with BUILD=build/san.
+VENV_PTH = printf '%s\n' "$(CURDIR)/tools" "$(CURDIR)/build/gen/lcm/py" \
            > "$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/hyqtools.pth"
 $(VENV)/.ok: requirements.txt requirements-lock.txt tools/make_venv.sh | $(BUILD)/.deps-ok
 	@tools/make_venv.sh $(VENV)
