@@ -61,3 +61,25 @@ void mat3_tmul_vec(const float R[3][3], const float x[3], float y[3])
     for (int c = 0; c < 3; ++c)
         y[c] = R[0][c] * x[0] + R[1][c] * x[1] + R[2][c] * x[2];
 }
+
+int mat3_solve(const float A[3][3], const float b[3], float det_min, float x[3])
+{
+    /* No pivoting needed: the callers' matrices are well away from singular
+     * inside the joint limits (det_min guards the rest). */
+    const float c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+    const float c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+    const float c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+    const float det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
+    if (!(fabsf(det) >= det_min)) {
+        x[0] = x[1] = x[2] = 0.0f;
+        return -1;
+    }
+    const float inv[3][3] = {
+        { c00, A[0][2] * A[2][1] - A[0][1] * A[2][2], A[0][1] * A[1][2] - A[0][2] * A[1][1] },
+        { c01, A[0][0] * A[2][2] - A[0][2] * A[2][0], A[0][2] * A[1][0] - A[0][0] * A[1][2] },
+        { c02, A[0][1] * A[2][0] - A[0][0] * A[2][1], A[0][0] * A[1][1] - A[0][1] * A[1][0] },
+    };
+    for (int r = 0; r < 3; ++r)
+        x[r] = (inv[r][0] * b[0] + inv[r][1] * b[1] + inv[r][2] * b[2]) / det;
+    return 0;
+}

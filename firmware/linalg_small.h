@@ -1,7 +1,7 @@
 /*
- * linalg_small.h - fixed-size float32 linear algebra: 3x3 rotations and a 6x6
- * symmetric positive-definite solve (Cholesky) for the trunk controller, and
- * the one finiteness check of a vector (safety checks, ELM, RLS).
+ * linalg_small.h - fixed-size float32 linear algebra: 3x3 rotations and solves
+ * and a 6x6 symmetric positive-definite solve (Cholesky) for the trunk
+ * controller, and the one finiteness check of a vector (safety checks, ELM, RLS).
  * No heap, no state.
  */
 #ifndef HYQ_LINALG_SMALL_H
@@ -10,6 +10,10 @@
 /* Solves M x = b for a symmetric positive-definite 6x6 M (only the lower
  * triangle is read).  Returns 0, or -1 if M is not numerically SPD (x = 0). */
 int spd_solve6(const float M[6][6], const float b[6], float x[6]);
+
+/* Solves A x = b for a 3x3 A by the adjugate (Cramer's rule).  Returns 0, or
+ * -1 with x = 0 if |det A| < det_min. */
+int mat3_solve(const float A[3][3], const float b[3], float det_min, float x[3]);
 
 /* R = Rz(yaw) Ry(pitch) Rx(roll): trunk axes to world axes (ZYX Euler). */
 void rot_from_rpy(float roll, float pitch, float yaw, float R[3][3]);

@@ -129,10 +129,10 @@ static void test_ik_round_trip_inside_limits(void **state)
         const int leg = n % HYQ_NUM_LEGS;
         float q[3], p[3], qi[3], pi[3];
         random_q(&seed, leg, 0.0f, q);
-        /* The closed-form IK covers feet below the HAA axis in the leg plane (L > 0). */
-        if (leg_plane_reach(q) < 0.05f) continue;
+        /* Near the axis (L ~ 0) HAA is ill-defined: the grid test below covers it. */
+        if (fabsf(leg_plane_reach(q)) < 0.05f) continue;
         leg_fk(leg, q, p);
-        assert_int_equal(leg_ik(leg, p, qi), 0);
+        assert_int_equal(leg_ik(leg, p, qi), LEG_IK_OK);
         leg_fk(leg, qi, pi);
         for (int k = 0; k < 3; ++k) {
             assert_float_equal(qi[k], q[k], 1e-4f);
@@ -147,6 +147,64 @@ static void test_ik_round_trip_inside_limits(void **state)
     print_message("IK round trip: worst joint error %.3g rad\n", (double)worst);
 }
 
+static int in_limits(int leg, const float q[3])
+{
+    for (int j = 0; j < 3; ++j)
+        if (q[j] < k_lower[HYQ_JIDX(leg, j)] || q[j] > k_upper[HYQ_JIDX(leg, j)]) return 0;
+    return 1;
+}
+
+/* Issue 11, item 7: over the whole joint range (a grid including the limits),
+ * leg_fk(leg_ik(p)) == p and the returned angles are inside the limits.  The
+ * feet above the HAA axis (L < 0) are part of the grid: there the old IK
+ * returned HAA off by pi with success. */
+static void test_ik_inverts_fk_over_the_whole_joint_range(void **state)
+{
+    (void)state;
+    enum { N = 24 };
+    int above = 0, total = 0;
+    float worst = 0.0f;
+    for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg)
+        for (int a = 0; a <= N; ++a)
+            for (int b = 0; b <= N; ++b)
+                for (int c = 0; c <= N; ++c) {
+                    const int idx[3] = { a, b, c };
+                    float q[3], p[3], qi[3], pi[3];
+                    for (int j = 0; j < 3; ++j) {
+                        const float lo = k_lower[HYQ_JIDX(leg, j)], hi = k_upper[HYQ_JIDX(leg, j)];
+                        q[j] = lo + (hi - lo) * (float)idx[j] / (float)N;
+                    }
+                    leg_fk(leg, q, p);
+                    above += leg_plane_reach(q) < 0.0f;
+                    ++total;
+                    assert_int_equal(leg_ik(leg, p, qi), LEG_IK_OK);
+                    assert_true(in_limits(leg, qi));
+                    leg_fk(leg, qi, pi);
+                    for (int k = 0; k < 3; ++k) {
+                        const float e = fabsf(pi[k] - p[k]);
+                        if (e > worst) worst = e;
+                        assert_true(e < 2e-5f);
+                    }
+                }
+    assert_true(above > 0);   /* the grid does reach the above-axis branch */
+    print_message("IK over the joint range: %d configurations, %.2f %% with the foot above the HAA axis, "
+                  "worst |fk(ik(p)) - p| %.3g m\n", total, 100.0 * above / total, (double)worst);
+}
+
+static void test_ik_reports_targets_outside_the_limits(void **state)
+{
+    (void)state;
+    for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg) {
+        float h[3], q[3];
+        leg_hip_offset(leg, h);
+        /* Reachable, but the foot far outward needs HAA ~ -1.4 rad (limit -1.22). */
+        const float s = (leg == HYQ_LF || leg == HYQ_LH) ? 1.0f : -1.0f;
+        const float wide[3] = { h[0], h[1] + s * 0.58f, h[2] - 0.1f };
+        assert_int_equal(leg_ik(leg, wide, q), LEG_IK_OUTSIDE_LIMITS);
+        assert_true(in_limits(leg, q));
+    }
+}
+
 static void test_ik_clamps_out_of_reach(void **state)
 {
     (void)state;
@@ -154,12 +212,44 @@ static void test_ik_clamps_out_of_reach(void **state)
         float h[3], q[3], p[3];
         leg_hip_offset(leg, h);
         const float far[3] = { h[0], h[1], h[2] - 1.5f };   /* beyond d0 + l1 + l2 = 0.776 */
-        assert_int_equal(leg_ik(leg, far, q), 1);
-        assert_float_equal(q[2], 0.0f, 1e-3f);              /* knee straight: nearest reach */
+        assert_int_equal(leg_ik(leg, far, q), LEG_IK_UNREACHABLE);
+        assert_true(in_limits(leg, q));                     /* the knee as straight as it goes */
+        const float kfe_stop = (leg == HYQ_LF || leg == HYQ_RF) ? k_upper[HYQ_JIDX(leg, 2)] : k_lower[HYQ_JIDX(leg, 2)];
+        assert_float_equal(q[2], kfe_stop, 1e-6f);
         leg_fk(leg, q, p);
-        assert_float_equal(p[2], h[2] - (HYQ_D0 + HYQ_L1 + HYQ_L2), 1e-4f);
+        assert_true(p[2] < h[2] - 0.7f);                    /* pointing at the target */
         const float near[3] = { h[0], h[1], h[2] - HYQ_D0 - 0.001f };  /* closer than |l1 - l2| */
-        assert_int_equal(leg_ik(leg, near, q), 1);
+        assert_int_equal(leg_ik(leg, near, q), LEG_IK_UNREACHABLE);
+        assert_true(in_limits(leg, q));
+    }
+}
+
+/* The clock-free HAA law gives the HAA of the IK for a foot at the nominal
+ * lateral position, whatever its height and fore-aft position, and its rate
+ * is the derivative of its angle. */
+static void test_haa_law_matches_ik_and_its_rate(void **state)
+{
+    (void)state;
+    uint32_t seed = 4242u;
+    for (int n = 0; n < 400; ++n) {
+        const int leg = n % HYQ_NUM_LEGS;
+        float q[3], p[3], qi[3];
+        hyq_standing_leg(leg, q);
+        leg_fk(leg, q, p);
+        const float y = p[1];
+        p[0] += 0.2f * uniform(&seed) - 0.1f;     /* anywhere in a 20 x 15 cm window */
+        p[2] += 0.15f * uniform(&seed);
+        assert_int_equal(leg_ik(leg, p, qi), LEG_IK_OK);
+        const float qd[3] = { 0.0f, 4.0f * uniform(&seed) - 2.0f, 4.0f * uniform(&seed) - 2.0f };
+        float q0, qd0;
+        leg_haa_for_lateral(leg, y, qi, qd, &q0, &qd0);
+        assert_float_equal(q0, qi[0], 1e-5f);
+        const float h = 1e-3f;
+        float q2[3] = { qi[0], qi[1] + h * qd[1], qi[2] + h * qd[2] }, q1[3] = { qi[0], qi[1] - h * qd[1], qi[2] - h * qd[2] };
+        float a2, a1, unused;
+        leg_haa_for_lateral(leg, y, q2, qd, &a2, &unused);
+        leg_haa_for_lateral(leg, y, q1, qd, &a1, &unused);
+        assert_float_equal(qd0, (a2 - a1) / (2.0f * h), 2e-3f);
     }
 }
 
@@ -200,7 +290,10 @@ int main(void)
         cmocka_unit_test(test_sign_conventions),
         cmocka_unit_test(test_jacobian_matches_finite_differences),
         cmocka_unit_test(test_ik_round_trip_inside_limits),
+        cmocka_unit_test(test_ik_inverts_fk_over_the_whole_joint_range),
+        cmocka_unit_test(test_ik_reports_targets_outside_the_limits),
         cmocka_unit_test(test_ik_clamps_out_of_reach),
+        cmocka_unit_test(test_haa_law_matches_ik_and_its_rate),
         cmocka_unit_test(test_velocity_ik_inverts_jacobian),
         cmocka_unit_test(test_velocity_ik_reports_singularity),
     };
