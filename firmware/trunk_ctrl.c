@@ -39,6 +39,18 @@ void trunk_params_default(trunk_params_t *p)
     p->kp_rpy[1] = 1000.0f; p->kd_rpy[1] = 150.0f;
     p->kp_rpy[2] = 100.0f;  p->kd_rpy[2] = 100.0f;
     p->kp_z = 5000.0f;      p->kd_z = 800.0f;
+    /* Integral of the roll and pitch errors (not in the RCF's [TrunkController]):
+     * without it an unmodelled CoM offset leaves a steady tilt, and the tilted
+     * in-place trot walks away (docs/locomotion.md, "Trotting in place").
+     * Ki = Kp / 2 s: an integral time of 2 s, 3 gait periods and ~15 times the
+     * attitude loop's own time constant (1 / (zeta w) = 0.14 s for Kp 1000,
+     * Kd 150, Iyy 11.4 kg m^2), so it removes the offset in seconds without
+     * touching the loop's dynamics.  The clamp, 100 N m, exceeds the moment of
+     * m g at 10 cm (85 N m); yaw has none (yaw is free). */
+    p->ki_rpy[0] = 500.0f;
+    p->ki_rpy[1] = 500.0f;
+    p->ki_rpy[2] = 0.0f;
+    p->int_max = 100.0f;
     p->z_des = trunk_standing_height();
     p->mass = HYQ_TOTAL_MASS;   /* the simulated robot's mass, not RCF's 75 kg */
     for (int k = 0; k < 3; ++k) { p->com_offset[k] = 0.0f; p->rpy_des[k] = 0.0f; }
@@ -61,6 +73,7 @@ void trunk_ctrl_init(trunk_ctrl_t *t, const trunk_params_t *p, float dt)
         for (int k = 0; k < 3; ++k) t->f_foot[leg][k] = 0.0f;
     }
     for (int k = 0; k < 6; ++k) t->w_des[k] = 0.0f;
+    for (int k = 0; k < 3; ++k) t->rpy_int[k] = 0.0f;
     t->solve_failed = 0;
 }
 
@@ -125,7 +138,11 @@ void trunk_ctrl_step(trunk_ctrl_t *t, const hyq_sensors_t *s,
     for (int k = 0; k < 3; ++k) {
         float e = p->rpy_des[k] - s->trunk_rpy[k];
         if (k == 2) e = wrap_pi(e);
-        W[3 + k] = p->kp_rpy[k] * e - p->kd_rpy[k] * omega_h[k];
+        if (p->ki_rpy[k] > 0.0f) {
+            const float i = t->rpy_int[k] + p->ki_rpy[k] * e * t->dt;
+            t->rpy_int[k] = i > p->int_max ? p->int_max : (i < -p->int_max ? -p->int_max : i);
+        }
+        W[3 + k] = p->kp_rpy[k] * e - p->kd_rpy[k] * omega_h[k] + t->rpy_int[k];
     }
 
     /* M = sum_i w_i A_i A_i^T + lambda^2 I over the legs with weight. */

@@ -12,6 +12,8 @@
 
 typedef struct {
     float kp_rpy[3], kd_rpy[3];   /* N m / rad, N m s / rad */
+    float ki_rpy[3];              /* N m / (rad s): integral of the attitude error (0 = off) */
+    float int_max;                /* clamp of each integral moment [N m] (anti-windup) */
     float kp_z, kd_z;             /* N / m, N s / m */
     float z_des;                  /* desired trunk height [m] */
     float mass;                   /* mass used for gravity compensation [kg] */
@@ -30,6 +32,7 @@ typedef struct {
     float weight[HYQ_NUM_LEGS];   /* 0 swing .. 1 stance, ramped */
     float f_foot[HYQ_NUM_LEGS][3];/* last distributed foot forces, world axes [N] */
     float w_des[6];               /* last desired wrench [F; T] about the CoM, horizontal axes */
+    float rpy_int[3];             /* integral moments Ki * int(rpy_des - rpy) dt [N m], clamped */
     int   solve_failed;           /* 1 if the last 6x6 solve was not SPD (torques zeroed) */
 } trunk_ctrl_t;
 

@@ -270,6 +270,7 @@ static void test_yaw_does_not_change_joint_torques(void **state)
     trunk_params_t p;
     trunk_params_default(&p);
     p.rpy_des[2] = 1.2f;
+    p.ki_rpy[0] = p.ki_rpy[1] = 0.0f;        /* the PD's moment alone (integral: its own test) */
     trunk_ctrl_t t0, t1;
     trunk_ctrl_init(&t0, &p, DT);
     trunk_ctrl_init(&t1, &p, DT);
@@ -292,6 +293,33 @@ static void test_yaw_does_not_change_joint_torques(void **state)
     mat3_tmul_vec(Rz, T, Th);
     assert_float_equal(Th[0], -p.kp_rpy[0] * 0.04f, 2.0f);
     assert_float_equal(Th[1], 0.0f, 2.0f);
+}
+
+/* The attitude integral: a steady roll/pitch error builds up Ki e t of extra
+ * restoring moment, clamped at int_max; Ki = 0 is the RCF's PD alone. */
+static void test_attitude_integral_removes_steady_offsets(void **state)
+{
+    (void)state;
+    trunk_params_t p;
+    trunk_params_default(&p);
+    assert_float_equal(p.ki_rpy[0], 500.0f, 0.0f);
+    assert_float_equal(p.ki_rpy[2], 0.0f, 0.0f);   /* yaw is free */
+    hyq_sensors_t s;
+    standing_sensors(&s);
+    s.trunk_rpy[1] = 0.01f;                        /* 0.01 rad nose down, held */
+    trunk_ctrl_t t;
+    float tau[HYQ_NUM_JOINTS];
+    trunk_ctrl_init(&t, &p, DT);
+    for (int k = 0; k < HYQ_TICK_HZ; ++k) trunk_ctrl_step(&t, &s, ALL4, tau);   /* 1 s */
+    assert_float_equal(t.rpy_int[1], -p.ki_rpy[1] * 0.01f * 1.0f, 1e-3f);
+    assert_float_equal(t.w_des[4], -p.kp_rpy[1] * 0.01f + t.rpy_int[1], 1e-3f);
+    for (int k = 0; k < HYQ_TICK_HZ * 30; ++k) trunk_ctrl_step(&t, &s, ALL4, tau); /* windup stops at the clamp */
+    assert_float_equal(t.rpy_int[1], -p.int_max, 0.0f);
+    assert_float_equal(t.rpy_int[0], 0.0f, 0.0f);
+    p.ki_rpy[1] = 0.0f;
+    trunk_ctrl_init(&t, &p, DT);
+    for (int k = 0; k < HYQ_TICK_HZ; ++k) trunk_ctrl_step(&t, &s, ALL4, tau);
+    assert_float_equal(t.w_des[4], -p.kp_rpy[1] * 0.01f, 1e-4f);
 }
 
 static void test_swing_legs_get_zero_torque(void **state)
@@ -397,6 +425,7 @@ int main(void)
         cmocka_unit_test(test_two_diagonal_feet_stay_bounded),
         cmocka_unit_test(test_attitude_errors_give_restoring_moments),
         cmocka_unit_test(test_yaw_does_not_change_joint_torques),
+        cmocka_unit_test(test_attitude_integral_removes_steady_offsets),
         cmocka_unit_test(test_swing_legs_get_zero_torque),
         cmocka_unit_test(test_weight_ramps_at_touchdown_and_lift_off),
         cmocka_unit_test(test_vertical_force_clamps),
