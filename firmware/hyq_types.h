@@ -34,6 +34,10 @@ typedef struct {
     float trunk_z;                /* trunk origin height above the ground [m] */
     float trunk_zd;               /* vertical velocity of the trunk origin [m/s] */
     uint32_t fresh;               /* HYQ_FRESH_* bits */
+    /* Joint-torque sensors (HFE/KFE cylinder load cells, HAA torque sensor),
+     * read with the encoders.  Not carried over the bus (the DBC has no frame
+     * for them): bus backends leave them 0 and refuse options that need them. */
+    float tau[HYQ_NUM_JOINTS];    /* measured joint torque [N m] */
 } hyq_sensors_t;
 
 /* What the controller sends to the valves once per control tick. */

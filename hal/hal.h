@@ -43,9 +43,18 @@ typedef struct {
     uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks; /* injected */
 } hal_health_t;
 
+/* hal_ops_t.caps: what a backend's sensors provide beyond the DBC's frames. */
+#define HAL_CAP_JOINT_TORQUE (1u << 0)  /* hyq_sensors_t.tau is measured */
+#define HAL_CAP_IMU_MODEL    (1u << 1)  /* the world's IMU noise and bias reach the trunk fields */
+
+/* hal_ops_t.caps: what a backend's sensors provide beyond the DBC's frames. */
+#define HAL_CAP_JOINT_TORQUE (1u << 0)  /* hyq_sensors_t.tau is measured */
+#define HAL_CAP_IMU_MODEL    (1u << 1)  /* the world's IMU noise and bias reach the trunk fields */
+
 typedef struct {
     const char *name;
     const char *help;             /* one line: what ARGS means */
+    uint32_t caps;                /* HAL_CAP_* bits (0: the DBC's sensors only) */
     int  (*open)(hal_t *h, const char *args, const world_options_t *world);
     int  (*read_sensors)(hal_t *h, hyq_sensors_t *out, uint64_t *now_us);
     /* cmd == NULL: this tick's command was lost on the way (fault injection);
@@ -92,9 +101,12 @@ static inline int hal_inject(hal_t *h, const hal_fault_spec_t *fault)
 static inline int hal_health(hal_t *h, hal_health_t *out)
 { return h->ops->health ? h->ops->health(h, out) : -ENOTSUP; }
 
-/* Whether the open backend has an optional operation (to refuse an option
- * before the trial starts rather than fail in it). */
-typedef enum { HAL_OP_GROUND_TRUTH, HAL_OP_PUSH, HAL_OP_INJECT, HAL_OP_HEALTH } hal_op_t;
+/* Whether the open backend has an optional operation or sensor (to refuse an
+ * option before the trial starts rather than fail in it). */
+typedef enum {
+    HAL_OP_GROUND_TRUTH, HAL_OP_PUSH, HAL_OP_INJECT, HAL_OP_HEALTH,
+    HAL_OP_JOINT_TORQUE, HAL_OP_IMU_MODEL  /* sensors beyond the DBC's frames: hal_ops_t.caps */
+} hal_op_t;
 static inline int hal_supports(const hal_t *h, hal_op_t op)
 {
     switch (op) {
@@ -102,6 +114,8 @@ static inline int hal_supports(const hal_t *h, hal_op_t op)
     case HAL_OP_PUSH: return h->ops->push != NULL;
     case HAL_OP_INJECT: return h->ops->inject != NULL;
     case HAL_OP_HEALTH: return h->ops->health != NULL;
+    case HAL_OP_JOINT_TORQUE: return (h->ops->caps & HAL_CAP_JOINT_TORQUE) != 0;
+    case HAL_OP_IMU_MODEL: return (h->ops->caps & HAL_CAP_IMU_MODEL) != 0;
     }
     return 0;
 }

@@ -145,6 +145,7 @@ static void set_group(hyq_sensors_t *dst, const hyq_sensors_t *src, uint32_t bit
     if (bit == HYQ_FRESH_ENCODERS) {
         memcpy(dst->q, src->q, sizeof(dst->q));
         memcpy(dst->qd, src->qd, sizeof(dst->qd));
+        memcpy(dst->tau, src->tau, sizeof(dst->tau)); /* read with the encoders */
     } else if (bit == HYQ_FRESH_LOADCELLS) {
         memcpy(dst->grf, src->grf, sizeof(dst->grf));
     } else {
@@ -161,6 +162,8 @@ static void nan_group(hyq_sensors_t *s, uint32_t bit)
     float *p = (float *)&n;
     for (size_t i = 0; i < offsetof(hyq_sensors_t, fresh) / sizeof(float); i++)
         p[i] = NAN;
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+        n.tau[j] = NAN;
     set_group(s, &n, bit);
 }
 

@@ -113,6 +113,7 @@ static void ode_close(hal_t *h)
 const hal_ops_t hal_ode_ops = {
     .name = "ode",
     .help = "the ODE-simulated HyQ in this process, lock-step, deterministic",
+    .caps = HAL_CAP_JOINT_TORQUE | HAL_CAP_IMU_MODEL,
     .open = ode_open,
     .read_sensors = ode_read_sensors,
     .write_command = ode_write_command,

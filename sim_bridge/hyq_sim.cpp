@@ -125,6 +125,8 @@ struct hyq_sim {
     double f_ext[3] = {};
 
     hyqsim::Rng rng;
+    hyqsim::Rng torque_rng, imu_rng;   /* own streams: see world_options_t */
+    double imu_att_bias[3] = {}, imu_rate_bias[3] = {};
     unsigned long ode_seed = 0;
     uint64_t steps = 0;
     double grf_sum[kLegs] = {};
@@ -158,6 +160,10 @@ const char *config_error(const world_options_t *c)
     if (!(c->init_perturb >= 0.0) || !std::isfinite(c->init_perturb)) return "init_perturb must be >= 0";
     if (!std::isfinite(c->treadmill_speed)) return "treadmill_speed must be finite";
     if (std::isnan(c->torque_bandwidth_hz)) return "torque_bandwidth_hz is NaN";
+    const double stds[] = { c->torque_noise_std, c->imu_att_noise_std, c->imu_att_bias_std,
+                            c->imu_rate_noise_std, c->imu_rate_bias_std };
+    for (double v : stds)
+        if (!(v >= 0.0) || !std::isfinite(v)) return "sensor noise and bias must be >= 0";
     return nullptr;
 }
 
@@ -172,6 +178,8 @@ void take_snapshot(hyq_sim *s, int substeps_done)
         o.q[j] = dJointGetHingeAngle(s->hinge[j]) + s->cfg.encoder_noise_std * s->rng.gauss();
         o.qd[j] = dJointGetHingeAngleRate(s->hinge[j]);
         o.tau_applied[j] = s->tau_applied[j];
+        o.tau_meas[j] = s->tau_applied[j];
+        if (s->cfg.torque_noise_std > 0.0) o.tau_meas[j] += s->cfg.torque_noise_std * s->torque_rng.gauss();
     }
     for (int l = 0; l < kLegs; ++l) {
         o.grf_true[l] = substeps_done > 0 ? s->grf_sum[l] / substeps_done : 0.0;
@@ -194,6 +202,12 @@ void take_snapshot(hyq_sim *s, int substeps_done)
     o.trunk_rpy[0] = std::atan2(R(2, 1), R(2, 2));
     o.trunk_rpy[1] = std::asin(std::fmax(-1.0, std::fmin(1.0, -R(2, 0))));
     o.trunk_rpy[2] = std::atan2(R(1, 0), R(0, 0));
+    for (int k = 0; k < 3; ++k) {
+        o.imu_rpy[k] = o.trunk_rpy[k] + s->imu_att_bias[k];
+        o.imu_omega[k] = o.trunk_omega[k] + s->imu_rate_bias[k];
+        if (s->cfg.imu_att_noise_std > 0.0) o.imu_rpy[k] += s->cfg.imu_att_noise_std * s->imu_rng.gauss();
+        if (s->cfg.imu_rate_noise_std > 0.0) o.imu_omega[k] += s->cfg.imu_rate_noise_std * s->imu_rng.gauss();
+    }
 }
 
 void place_bodies(hyq_sim *s, const Eigen::Isometry3d &trunk, const double q[kJoints])
@@ -392,6 +406,12 @@ hyq_sim_t *hyq_sim_create(const world_options_t *cfg, char *err, size_t errlen)
 
     s->rng.reseed(cfg->seed);
     s->ode_seed = (unsigned long)(s->rng.next_u64() >> 1);
+    s->torque_rng.reseed(cfg->seed ^ 0x746f727175650000ull);   /* "torque" */
+    s->imu_rng.reseed(cfg->seed ^ 0x696d750000000000ull);      /* "imu" */
+    for (int k = 0; k < 3; ++k) {   /* one IMU per trial: its biases are drawn once */
+        s->imu_att_bias[k] = cfg->imu_att_bias_std * s->imu_rng.gauss();
+        s->imu_rate_bias[k] = cfg->imu_rate_bias_std * s->imu_rng.gauss();
+    }
     double q[kJoints];
     hyq_sim_standing_pose(q);
     for (int j = 0; j < kJoints; ++j) {

@@ -34,6 +34,9 @@ typedef struct {
     double trunk_vel[3];               /* world linear velocity of the trunk origin [m/s] */
     double trunk_omega[3];             /* angular velocity in trunk axes [rad/s] */
     double tau_applied[HYQ_SIM_JOINTS];/* torque after the actuator model [N m] */
+    double tau_meas[HYQ_SIM_JOINTS];   /* the joint-torque sensors: tau_applied + noise [N m] */
+    double imu_rpy[3];                 /* the IMU's attitude: trunk_rpy + bias + noise [rad] */
+    double imu_omega[3];               /* the IMU's rate: trunk_omega + bias + noise [rad/s] */
     int    valve_safe;                 /* 1 while the valve watchdog holds the joints in damping */
     uint32_t valve_timeouts;           /* how often the valve watchdog tripped */
 } hyq_sim_state_t;

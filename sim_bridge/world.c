@@ -49,12 +49,13 @@ void world_sense(const hyq_sim_t *sim, hyq_sensors_t *out)
     for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
         out->q[j] = (float)st.q[j];
         out->qd[j] = (float)st.qd[j];
+        out->tau[j] = (float)st.tau_meas[j]; /* the bus carries no frame for it */
     }
     for (int i = 0; i < HYQ_NUM_LEGS; i++)
         out->grf[i] = (float)st.grf[i];
     for (int k = 0; k < 3; k++) {
-        out->trunk_rpy[k] = (float)st.trunk_rpy[k];
-        out->trunk_omega[k] = (float)st.trunk_omega[k];
+        out->trunk_rpy[k] = (float)st.imu_rpy[k];     /* = ground truth unless an IMU model is on */
+        out->trunk_omega[k] = (float)st.imu_omega[k];
     }
     out->trunk_z = (float)st.trunk_pos[2];
     out->trunk_zd = (float)st.trunk_vel[2];

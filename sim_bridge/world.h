@@ -31,6 +31,14 @@ typedef struct world_options {
      * damping only (-valve_safe_kd * qd) until the next command.  0 = off. */
     int    valve_watchdog_ticks;
     double valve_safe_kd;         /* N m s / rad */
+    /* Sensor models of the realism factors (docs/realism.md); 0 = exact.
+     * Each draws from its own stream of the seed, so switching one on leaves
+     * the others' noise (and the load-cell noise) as it was. */
+    double torque_noise_std;      /* N m, Gaussian, joint-torque sensors */
+    double imu_att_noise_std;     /* rad, white, on roll/pitch/yaw */
+    double imu_att_bias_std;      /* rad, a constant per axis drawn once per trial */
+    double imu_rate_noise_std;    /* rad/s, white, on the angular velocity */
+    double imu_rate_bias_std;     /* rad/s, constant per axis, drawn once */
 } world_options_t;
 
 /* The bare simulator (test rigs): dt 0.001 s, one control tick per step call,

@@ -18,7 +18,7 @@
 #include "controller.h"
 #include "hyq_types.h"
 
-#define REPLAY_SEQ_MAGIC 0x31514553u   /* "SEQ1" */
+#define REPLAY_SEQ_MAGIC 0x32514553u   /* "SEQ2": sensors carry the joint torques */
 #define REPLAY_OUT_MAGIC 0x3154554fu   /* "OUT1" */
 #define REPLAY_TRL_MAGIC 0x314c5254u   /* "TRL1" */
 
@@ -63,9 +63,9 @@ typedef struct {
     uint32_t insns_per_count_x1000;      /* calibration of the instruction counter */
 } replay_out_trailer_t;
 
-_Static_assert(sizeof(hyq_sensors_t) == 148, "hyq_sensors_t layout changed: update replay_format.h");
+_Static_assert(sizeof(hyq_sensors_t) == 196, "hyq_sensors_t layout changed: update replay_format.h");
 _Static_assert(sizeof(replay_seq_header_t) == 64, "sequence header layout");
-_Static_assert(sizeof(replay_seq_tick_t) == 156, "sequence record layout");
+_Static_assert(sizeof(replay_seq_tick_t) == 204, "sequence record layout");
 _Static_assert(sizeof(replay_out_header_t) == 32, "output header layout");
 _Static_assert(sizeof(replay_out_tick_t) == 24 + 4 * (12 + 16 + 12 + 1), "output record layout");
 

@@ -13,7 +13,7 @@ import struct
 import sys
 
 HEADER = struct.Struct("<16I")   # replay_seq_header_t
-TICK_BYTES = 156                 # replay_seq_tick_t
+TICK_BYTES = 204                 # replay_seq_tick_t
 PREDICT_LEAD_IN = 40
 
 
