@@ -8,8 +8,10 @@
 #include <math.h>
 #include <string.h>
 
+#include "grf_estimate.h"
 #include "hyq_robot_params.h"
 #include "hyq_timing.h"
+#include "leg_kinematics.h"
 
 static const float JOINT_EFFORT[HYQ_NUM_JOINTS] = HYQ_JOINT_EFFORT_INIT;
 static const float JOINT_LOWER[HYQ_NUM_JOINTS] = HYQ_JOINT_LOWER_INIT;
@@ -58,6 +60,10 @@ void hyq_ctrl_config_default(hyq_ctrl_config_t *c)
     rse_params_default(&c->rse, c->trot.origin_z);
     elm_config_default(&c->elm);
     safety_params_default(&c->safety);
+    net_link_params_default(&c->link);
+    c->grf_source = CTRL_GRF_LOADCELLS;
+    c->trunk_state = CTRL_TRUNK_STATE_HAL;
+    c->test_nan_clock_from_tick = CTRL_TICK_NEVER;
 }
 
 int hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg)
@@ -71,6 +77,10 @@ int hyq_ctrl_init(hyq_ctrl_t *c, const hyq_ctrl_config_t *cfg)
     rse_init(&c->rse, &cfg->rse);
     delay_line_init(&c->delay);
     safety_init(&c->safety, &cfg->safety);
+    if (net_link_init(&c->link, &cfg->link, cfg->dt) != 0)
+        return -EINVAL;
+    leg_odometry_init(&c->odometry, cfg->trunk.z_des);
+    memset(c->stance_prev, 1, sizeof(c->stance_prev)); /* the robot starts standing */
     if (cfg->mode == CTRL_MODE_TRIAL) {
         int rc = elm_init(&c->elm, &cfg->elm);
         if (rc != 0)
@@ -115,9 +125,13 @@ static void update_nrmse(hyq_ctrl_t *c, const float *y_pred, const float *y_tgt,
     c->tel.nrmse_avg = c->nrmse_sum / (float)c->nrmse_count;
 }
 
+static void sense(hyq_ctrl_t *c, const hyq_sensors_t *s, int update, hyq_sensors_t *view);
+
 hyq_fault_t hyq_ctrl_rearm(hyq_ctrl_t *c, const hyq_sensors_t *s)
 {
-    return safety_rearm(&c->safety, s, c->tick);
+    hyq_sensors_t view; /* the checks see what the controller would use */
+    sense(c, s, 0, &view);
+    return safety_rearm(&c->safety, &view, c->tick);
 }
 
 /* Safe mode: damping only, the gait clock keeps running so that a re-armed
@@ -143,8 +157,71 @@ static void step_safe(hyq_ctrl_t *c, const hyq_sensors_t *s, const trot_output_t
     c->tick++;
 }
 
-void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_command_t *cmd)
+/* The firmware's view of the world: the HAL's sensors, with the foot forces
+ * and the trunk height replaced by the robot's own estimates when configured. */
+static void sense(hyq_ctrl_t *c, const hyq_sensors_t *s, int update, hyq_sensors_t *view)
 {
+    *view = *s;
+    if (c->cfg.grf_source == CTRL_GRF_JOINT_TORQUES)
+        grf_from_torque(s->q, s->tau, s->trunk_rpy[0], s->trunk_rpy[1], view->grf);
+    if (c->cfg.trunk_state == CTRL_TRUNK_STATE_LEG_ODOMETRY) {
+        if (update)
+            leg_odometry_step(&c->odometry, s, c->stance_prev);
+        view->trunk_z = c->odometry.z;
+        view->trunk_zd = c->odometry.zd;
+    }
+}
+
+/* The test hook of hyq_ctrl_config_t.test_nan_clock_from_tick. */
+static void poison_clock(trot_output_t *t)
+{
+    float *groups[] = { &t->foot_pos[0][0], &t->foot_vel[0][0], t->q_d, t->qd_d, t->leg_phase };
+    const int sizes[] = { 3 * HYQ_NUM_LEGS, 3 * HYQ_NUM_LEGS, HYQ_NUM_JOINTS, HYQ_NUM_JOINTS, HYQ_NUM_LEGS };
+    for (int g = 0; g < 5; g++)
+        for (int i = 0; i < sizes[g]; i++)
+            groups[g][i] = NAN;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        t->stance[i] = (uint8_t)!t->stance[i];
+}
+
+/* The network's message as the motor side has it this tick (the link, if any). */
+static int32_t receive_network(hyq_ctrl_t *c, const trial_tick_t *when, const float *y_pred,
+                               const float *y_tgt, float y_net[ELM_NUM_OUTPUTS])
+{
+    memcpy(y_net, y_pred, sizeof(float) * ELM_NUM_OUTPUTS);
+    if (!net_link_enabled(&c->cfg.link))
+        return 0;
+    if (when->net_runs)
+        net_link_send(&c->link, c->tick, y_pred);
+    const int32_t age = net_link_receive(&c->link, c->tick, y_net);
+    if (age < 0) /* nothing has arrived yet: the RCF keeps its own references */
+        memcpy(y_net, y_tgt, sizeof(float) * ELM_NUM_OUTPUTS);
+    return age;
+}
+
+/* q_d, qd_d of all joints: HFE/KFE from the command (clamped to the stops),
+ * HAA from the clock-free law on them (both arms, every mode). */
+static void joint_references(const hyq_ctrl_config_t *cfg, const float y_out[ELM_NUM_OUTPUTS],
+                             float q_des[HYQ_NUM_JOINTS], float qd_des[HYQ_NUM_JOINTS])
+{
+    memset(q_des, 0, sizeof(float) * HYQ_NUM_JOINTS);
+    memset(qd_des, 0, sizeof(float) * HYQ_NUM_JOINTS);
+    hyq_ctrl_unpack_net(y_out, q_des, qd_des);
+    for (int j = 0; j < HYQ_NUM_JOINTS; j++) /* never ask for a position beyond the stops */
+        q_des[j] = fminf(fmaxf(q_des[j], JOINT_LOWER[j]), JOINT_UPPER[j]);
+    for (int leg = 0; leg < HYQ_NUM_LEGS; leg++) {
+        /* the feet keep the generator's nominal lateral position (a constant) */
+        const float y = (leg == HYQ_LF || leg == HYQ_LH) ? cfg->trot.origin_y : -cfg->trot.origin_y;
+        const int i = HYQ_JIDX(leg, HYQ_HAA);
+        leg_haa_for_lateral(leg, y, &q_des[i], &qd_des[i], &q_des[i], &qd_des[i]);
+    }
+}
+
+void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s_hal, uint64_t now_us, hyq_command_t *cmd)
+{
+    hyq_sensors_t view;
+    sense(c, s_hal, 1, &view);
+    const hyq_sensors_t *s = &view;
     if (safety_check_inputs(&c->safety, s, c->tick) != HYQ_FAULT_NONE || c->safety.latched) {
         step_safe(c, s, NULL, cmd);
         return;
@@ -156,6 +233,8 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
     trial_tick_t when = { PHASE_TRAINING, 0u, 0u, 0u };
 
     trot_gen_step(&c->trot, &tgt);
+    if (c->tick >= cfg->test_nan_clock_from_tick)
+        poison_clock(&tgt);
     if (cfg->mode == CTRL_MODE_TRIAL)
         when = trial_schedule_at(&cfg->schedule, c->tick);
 
@@ -175,19 +254,17 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
         tel->nrmse_avg = 0.0f;
     }
 
-    /* Who drives HFE/KFE, then the disturbance between them and the motors. */
-    float y_cmd[ELM_NUM_OUTPUTS], y_out[ELM_NUM_OUTPUTS];
-    memcpy(y_cmd, when.net_drives ? y_pred : y_tgt, sizeof(y_cmd));
+    /* The network's message reaches the motor side (latency, if modelled);
+     * who drives HFE/KFE; then the disturbance between them and the motors. */
+    float y_net[ELM_NUM_OUTPUTS], y_cmd[ELM_NUM_OUTPUTS], y_out[ELM_NUM_OUTPUTS];
+    const int32_t age = receive_network(c, &when, y_pred, y_tgt, y_net);
+    memcpy(y_cmd, when.net_drives ? y_net : y_tgt, sizeof(y_cmd));
     const uint32_t since = c->tick - cfg->delay_start_tick;
     const uint8_t delay_on = (uint8_t)(cfg->delay_ticks > 0u && c->tick >= cfg->delay_start_tick &&
                                        since < cfg->delay_len_ticks);
     delay_line_step(&c->delay, y_cmd, delay_on ? cfg->delay_ticks : 0u, y_out);
     float q_des[HYQ_NUM_JOINTS], qd_des[HYQ_NUM_JOINTS];
-    memcpy(q_des, tgt.q_d, sizeof(q_des));      /* HAA keeps the generator's references */
-    memcpy(qd_des, tgt.qd_d, sizeof(qd_des));
-    hyq_ctrl_unpack_net(y_out, q_des, qd_des);
-    for (int j = 0; j < HYQ_NUM_JOINTS; j++) /* never ask for a position beyond the stops */
-        q_des[j] = fminf(fmaxf(q_des[j], JOINT_LOWER[j]), JOINT_UPPER[j]);
+    joint_references(cfg, y_out, q_des, qd_des);
 
     /* E: both estimators run every tick; the configured one is used. */
     uint8_t stance_rse[HYQ_NUM_LEGS];
@@ -202,6 +279,7 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
         const float t = tau_f[j] + tau_s[j];
         cmd->tau[j] = fminf(fmaxf(t, -JOINT_EFFORT[j]), JOINT_EFFORT[j]);
     }
+    memcpy(c->stance_prev, stance, HYQ_NUM_LEGS);
 
     tel->tick = c->tick;
     tel->phase = (uint8_t)when.phase;
@@ -221,5 +299,9 @@ void hyq_ctrl_step(hyq_ctrl_t *c, const hyq_sensors_t *s, uint64_t now_us, hyq_c
     memcpy(tel->stance, stance, HYQ_NUM_LEGS);
     memcpy(tel->stance_pse, tgt.stance, HYQ_NUM_LEGS);
     memcpy(tel->stance_rse, stance_rse, HYQ_NUM_LEGS);
+    memcpy(tel->grf_used, s->grf, sizeof(tel->grf_used));
+    tel->trunk_z_used = s->trunk_z;
+    tel->trunk_zd_used = s->trunk_zd;
+    tel->link_age = age;
     c->tick++;
 }

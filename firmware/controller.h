@@ -10,7 +10,12 @@
  *   tau = tau_f + tau_s, clamped to the joint torque limits
  *
  * The trot generator runs throughout: it is PSE's clock, the learning target
- * and the reference against which NRMSE is measured; HAA always follows it.
+ * and the reference against which NRMSE is measured.  It reaches the motors
+ * only through HFE/KFE while it drives them (training) and through the PSE
+ * flags; HAA follows a clock-free law in every mode and both arms
+ * (leg_haa_for_lateral), so in an RSE trial nothing derived from the clock
+ * reaches the motors, the trunk controller or the RSE once the network
+ * drives alone (docs/locomotion.md, "The clock-free RSE arm").
  */
 #ifndef HYQ_CONTROLLER_H
 #define HYQ_CONTROLLER_H
@@ -24,12 +29,20 @@
 #include "elm.h"
 #include "trial_schedule.h"
 #include "delay_line.h"
+#include "leg_odometry.h"
+#include "net_link.h"
 #include "safety.h"
 
 #define CTRL_NRMSE_MAX_WINDOW 512   /* ticks; one gait period must fit */
 
 typedef enum { CTRL_MODE_TARGET = 0, CTRL_MODE_TRIAL = 1 } ctrl_mode_t;
 typedef enum { CTRL_STANCE_PSE = 0, CTRL_STANCE_RSE = 1 } ctrl_stance_t;
+/* Where the network's foot forces come from. */
+typedef enum { CTRL_GRF_LOADCELLS = 0, CTRL_GRF_JOINT_TORQUES = 1 } ctrl_grf_source_t;
+/* Where the trunk controller's (and the fall check's) height comes from. */
+typedef enum { CTRL_TRUNK_STATE_HAL = 0, CTRL_TRUNK_STATE_LEG_ODOMETRY = 1 } ctrl_trunk_state_t;
+
+#define CTRL_TICK_NEVER UINT32_MAX
 
 typedef struct {
     ctrl_mode_t   mode;          /* target: the generator drives all along */
@@ -45,6 +58,15 @@ typedef struct {
     rse_params_t rse;
     elm_config_t elm;
     safety_params_t safety;
+    /* Realism factors (docs/realism.md), all off by default. */
+    net_link_params_t link;          /* network -> motors latency and jitter */
+    ctrl_grf_source_t grf_source;    /* load cells, or -(J^T)^-1 tau from the torque sensors */
+    ctrl_trunk_state_t trunk_state;  /* the HAL's trunk height, or leg odometry on the arm's flags */
+    /* TEST HOOK (test_controller.c, test_clock_free_e2e.py): from this tick on,
+     * every output of the trot generator is replaced by NaN (its stance flags
+     * by their complement) before anything reads it.  CTRL_TICK_NEVER (the
+     * default) in every real trial: one comparison per tick. */
+    uint32_t test_nan_clock_from_tick;
 } hyq_ctrl_config_t;
 
 /* What one tick did: the trial log / telemetry record (fixed size). */
@@ -59,6 +81,9 @@ typedef struct {
     float tau[HYQ_NUM_JOINTS], tau_s[HYQ_NUM_JOINTS];
     uint8_t stance[HYQ_NUM_LEGS], stance_pse[HYQ_NUM_LEGS], stance_rse[HYQ_NUM_LEGS];
     float nrmse, nrmse_avg;
+    float grf_used[HYQ_NUM_LEGS];   /* the foot forces the network saw [N] */
+    float trunk_z_used, trunk_zd_used; /* the trunk height the controller used [m, m/s] */
+    int32_t link_age;               /* age of the network message used [ticks]; -1 none, 0 without the link */
 } hyq_ctrl_telemetry_t;
 
 typedef struct {
@@ -70,6 +95,9 @@ typedef struct {
     elm_t elm;
     delay_line_t delay;
     safety_t safety;
+    net_link_t link;
+    leg_odometry_t odometry;
+    uint8_t stance_prev[HYQ_NUM_LEGS];  /* the flags the trunk controller used last tick */
     /* NRMSE bookkeeping: target range over training, moving average. */
     float y_min[ELM_NUM_OUTPUTS], y_max[ELM_NUM_OUTPUTS];
     float nrmse_win[CTRL_NRMSE_MAX_WINDOW];
