@@ -41,6 +41,14 @@ typedef struct world_options {
     double imu_rate_bias_std;     /* rad/s, constant per axis, drawn once */
 } world_options_t;
 
+/* The sensor models' magnitudes where a realism factor switches them on
+ * (hyq_ctrl's defaults; docs/realism.md gives the sources). */
+#define WORLD_TORQUE_NOISE_ON   1.0     /* N m: joint-torque sensors */
+#define WORLD_IMU_ATT_NOISE_ON  0.002   /* rad: IMU attitude, white */
+#define WORLD_IMU_ATT_BIAS_ON   0.0087  /* rad: IMU attitude bias, per trial */
+#define WORLD_IMU_RATE_NOISE_ON 0.006   /* rad/s: gyro, white */
+#define WORLD_IMU_RATE_BIAS_ON  0.0035  /* rad/s: gyro bias, per trial */
+
 /* The bare simulator (test rigs): dt 0.001 s, one control tick per step call,
  * 40 Hz torque loop, velocity limits on, no noise, no perturbation, no
  * treadmill, seed 1, valve watchdog 20 ms; urdf_path NULL (the caller sets it). */

@@ -29,6 +29,25 @@
     { "urdf", CLI_STRING, &(W)->urdf_path, 0, 0, NULL, "robot model", NULL, NULL, 0,                       \
       "sim_bridge/model/hyq.urdf next to the program" }
 
+/* The sensor models of the realism factors (docs/realism.md).  The joint-torque
+ * sensors' noise goes to the world; the IMU's four magnitudes go to DBL, the
+ * program's own, since they reach the world only with --trunk-state=estimate. */
+#define WORLD_OPT_TORQUE_NOISE(W)                                                                          \
+    { "torque-noise", CLI_DOUBLE, &(W)->torque_noise_std, 0.0, 100.0, NULL,                               \
+      "joint-torque sensor noise std [N m]", NULL, "torque_noise_nm", 0, NULL }
+#define WORLD_OPT_IMU_NOISE(DBL)                                                                           \
+    { "imu-noise", CLI_DOUBLE, (DBL), 0.0, 1.0, NULL, "with --trunk-state=estimate: attitude noise std [rad]", \
+      NULL, "imu_noise_rad", 0, NULL }
+#define WORLD_OPT_IMU_BIAS(DBL)                                                                            \
+    { "imu-bias", CLI_DOUBLE, (DBL), 0.0, 1.0, NULL,                                                       \
+      "with --trunk-state=estimate: attitude bias std, drawn per trial [rad]", NULL, "imu_bias_rad", 0, NULL }
+#define WORLD_OPT_GYRO_NOISE(DBL)                                                                          \
+    { "gyro-noise", CLI_DOUBLE, (DBL), 0.0, 10.0, NULL, "with --trunk-state=estimate: rate noise std [rad/s]", \
+      NULL, "gyro_noise_rad_s", 0, NULL }
+#define WORLD_OPT_GYRO_BIAS(DBL)                                                                           \
+    { "gyro-bias", CLI_DOUBLE, (DBL), 0.0, 10.0, NULL,                                                     \
+      "with --trunk-state=estimate: rate bias std, drawn per trial [rad/s]", NULL, "gyro_bias_rad_s", 0, NULL }
+
 /* After parsing: the physics steps per control tick.  0, or -1 with a
  * one-line message (--physics-dt does not divide the tick). */
 int world_cli_finish(world_options_t *w, char *err, size_t errlen);

@@ -38,11 +38,25 @@ static void set_defaults(ctrl_options_t *o)
     o->cl.net_seed = c->elm.seed;
     o->cl.input_mode = (int)c->elm.input_mode;
     o->cl.trunk_mass = c->trunk.mass;
+    o->cl.trunk_ki = c->trunk.ki_rpy[0];
+    o->cl.trunk_com = "0,0,0";
+    o->cl.latency_ms = c->link.latency_s * 1e3;
+    o->cl.jitter_ms = c->link.jitter_s * 1e3;
+    o->cl.grf_source = (int)c->grf_source;
+    o->cl.trunk_state = (int)c->trunk_state;
+    /* the sensor models' magnitudes when a factor is switched on */
+    o->world.torque_noise_std = WORLD_TORQUE_NOISE_ON;
+    o->cl.imu_noise = WORLD_IMU_ATT_NOISE_ON;
+    o->cl.imu_bias = WORLD_IMU_ATT_BIAS_ON;
+    o->cl.gyro_noise = WORLD_IMU_RATE_NOISE_ON;
+    o->cl.gyro_bias = WORLD_IMU_RATE_BIAS_ON;
     o->duration_s = o->cl.train_s + o->cl.closing_s + o->cl.test_s;
 }
 
 /* The table, in the order of the options record (the trial log's HYQ_TRIAL
- * event); the rows marked summary also head summary.json. */
+ * event); the rows marked summary also head summary.json.  The realism
+ * factors' rows, from --latency to --test-hook-nan-clock, are echoed as one
+ * object (ctrl_options_realism_json). */
 static size_t build_table(ctrl_options_t *o, cli_option_t *t)
 {
     const cli_option_t rows[] = {
@@ -75,6 +89,28 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { "trunk-mass", CLI_DOUBLE, &o->cl.trunk_mass, 1.0, 500.0, NULL,
           "mass the trunk controller compensates [kg]", NULL, "trunk_mass_kg", 0, "the URDF's total mass" },
         WORLD_OPT_PHYSICS_DT(&o->world),
+        { "trunk-ki", CLI_DOUBLE, &o->cl.trunk_ki, 0.0, 1e5, NULL,
+          "integral gain of the trunk's roll/pitch [N m/(rad s)]; 0: the RCF's PD only", NULL, "trunk_ki", 0, NULL },
+        { "trunk-com", CLI_STRING, &o->cl.trunk_com, 0, 0, NULL,
+          "CoM the trunk controller assumes, X,Y,Z in the trunk frame [m]", NULL, "trunk_com", 0, NULL },
+        /* the realism factors: the "realism" object */
+        { "latency", CLI_DOUBLE, &o->cl.latency_ms, 0.0, 100.0, NULL,
+          "realism: mean network-to-motor latency [ms], 0 = off", NULL, "latency_ms", 0, NULL },
+        { "latency-jitter", CLI_DOUBLE, &o->cl.jitter_ms, 0.0, 100.0, NULL,
+          "realism: uniform +- spread of that latency [ms]", NULL, "latency_jitter_ms", 0, NULL },
+        { "grf-source", CLI_CHOICE, &o->cl.grf_source, 0, 0, "loadcells|torques",
+          "realism: network GRF from the load cells or -(J^T)^-1 tau of the torque sensors", NULL, "grf_source", 0,
+          NULL },
+        WORLD_OPT_TORQUE_NOISE(&o->world),
+        { "trunk-state", CLI_CHOICE, &o->cl.trunk_state, 0, 0, "truth|estimate",
+          "realism: trunk height/attitude from the simulator or IMU + leg odometry", NULL, "trunk_state", 0, NULL },
+        WORLD_OPT_IMU_NOISE(&o->cl.imu_noise),
+        WORLD_OPT_IMU_BIAS(&o->cl.imu_bias),
+        WORLD_OPT_GYRO_NOISE(&o->cl.gyro_noise),
+        WORLD_OPT_GYRO_BIAS(&o->cl.gyro_bias),
+        { "test-hook-nan-clock", CLI_FLAG, &o->cl.hook_nan_clock, 0, 0, NULL,
+          "test hook: every trot-generator output is NaN from the test phase on (tests only)", NULL,
+          "test_hook_nan_clock", 0, NULL },
         /* not part of the trial's record */
         { "out", CLI_STRING, &o->out_dir, 0, 0, NULL, "output directory", NULL, NULL, 0, NULL },
         { "quiet", CLI_FLAG, &o->quiet, 0, 0, NULL, "no progress bar, no report", NULL, NULL, 0, NULL },
@@ -89,6 +125,12 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
     const size_t n = sizeof(rows) / sizeof(rows[0]);
     _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");
     memcpy(t, rows, sizeof(rows));
+    for (size_t i = 0; i < n; i++) {
+        if (!strcmp(rows[i].name, "latency"))
+            o->realism_first = i;
+        if (!strcmp(rows[i].name, "test-hook-nan-clock"))
+            o->realism_end = i + 1;
+    }
     return n;
 }
 
@@ -101,6 +143,40 @@ static void usage(const ctrl_options_t *o)
     char list[1024];
     hal_list(list, sizeof(list));
     printf("\nHAL backends:\n%s", list);
+}
+
+/* --trunk-com=X,Y,Z: three finite numbers [m]; 0 or -1 with a message. */
+static int parse_com(const char *text, float com[3], char *err, size_t errlen)
+{
+    double v[3];
+    char tail;
+    if (sscanf(text, "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &tail) != 3 || !isfinite(v[0] + v[1] + v[2]) ||
+        fabs(v[0]) > 0.5 || fabs(v[1]) > 0.5 || fabs(v[2]) > 0.5) {
+        snprintf(err, errlen, "--trunk-com: '%.40s' is not X,Y,Z in metres (each within +-0.5)", text);
+        return -1;
+    }
+    for (int k = 0; k < 3; k++)
+        com[k] = (float)v[k];
+    return 0;
+}
+
+/* The realism factors into the controller's configuration and the world. */
+static void finish_realism(ctrl_options_t *o)
+{
+    hyq_ctrl_config_t *c = &o->cfg;
+    c->link.latency_s = (float)(o->cl.latency_ms * 1e-3);
+    c->link.jitter_s = (float)(o->cl.jitter_ms * 1e-3);
+    c->link.seed = (uint32_t)o->world.seed ^ 0x6c696e6bu; /* the trial's seed, its own stream ("link") */
+    c->grf_source = (ctrl_grf_source_t)o->cl.grf_source;
+    c->trunk_state = (ctrl_trunk_state_t)o->cl.trunk_state;
+    if (o->cl.hook_nan_clock)
+        c->test_nan_clock_from_tick = c->schedule.train_ticks + c->schedule.closing_ticks;
+    if (o->cl.trunk_state) {
+        o->world.imu_att_noise_std = o->cl.imu_noise;
+        o->world.imu_att_bias_std = o->cl.imu_bias;
+        o->world.imu_rate_noise_std = o->cl.gyro_noise;
+        o->world.imu_rate_bias_std = o->cl.gyro_bias;
+    }
 }
 
 /* The command line's values into the controller's configuration: seconds to
@@ -127,6 +203,10 @@ static int finish(ctrl_options_t *o, char *err, size_t errlen)
     c->trot.freq_hz = (float)o->cl.freq_hz;
     c->trot.speed = (float)o->world.treadmill_speed; /* trot against the belt */
     c->trunk.mass = (float)o->cl.trunk_mass;
+    c->trunk.ki_rpy[0] = c->trunk.ki_rpy[1] = (float)o->cl.trunk_ki;
+    if (parse_com(o->cl.trunk_com, c->trunk.com_offset, err, errlen) != 0)
+        return -1;
+    finish_realism(o);
     c->elm.hidden = (int)o->cl.hidden;
     c->elm.taps = (int)o->cl.taps;
     c->elm.alpha = (float)o->cl.alpha;
@@ -158,5 +238,15 @@ int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv)
 
 void ctrl_options_json(json_out_t *j, const ctrl_options_t *o, int summary_only)
 {
-    cli_echo_json(j, o->table, o->n_table, summary_only);
+    cli_echo_json(j, o->table, o->realism_first, summary_only);
+    if (!summary_only)
+        ctrl_options_realism_json(j, o);
+    cli_echo_json(j, o->table + o->realism_end, o->n_table - o->realism_end, summary_only);
+}
+
+void ctrl_options_realism_json(json_out_t *j, const ctrl_options_t *o)
+{
+    json_begin_object(j, "realism");
+    cli_echo_json(j, o->table + o->realism_first, o->realism_end - o->realism_first, 0);
+    json_end_object(j);
 }

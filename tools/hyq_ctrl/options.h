@@ -16,7 +16,7 @@
 #include "json_out.h"
 #include "world.h"
 
-#define CTRL_MAX_OPTIONS 32
+#define CTRL_MAX_OPTIONS 48
 
 typedef struct {
     /* what the trial is built from */
@@ -33,11 +33,16 @@ typedef struct {
     /* the command line's values in its units, before they become cfg */
     struct {
         int mode, stance, input_mode, seen_duration;
-        double train_s, closing_s, test_s, delay_at_s, delay_for_s, freq_hz, alpha, trunk_mass;
+        double train_s, closing_s, test_s, delay_at_s, delay_for_s, freq_hz, alpha, trunk_mass, trunk_ki;
         uint64_t delay_ticks, hidden, taps, net_seed;
+        const char *trunk_com;
+        /* realism factors (docs/realism.md), all off by default */
+        double latency_ms, jitter_ms, imu_noise, imu_bias, gyro_noise, gyro_bias;
+        int grf_source, trunk_state, hook_nan_clock;
     } cl;
     cli_option_t table[CTRL_MAX_OPTIONS]; /* points into this struct: keep it in place */
     size_t n_table;
+    size_t realism_first, realism_end;    /* the rows echoed as the "realism" object */
 } ctrl_options_t;
 
 /* 0: run the trial; 1: --help printed (exit 0); 2: bad input, one line
@@ -45,5 +50,8 @@ typedef struct {
 int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv);
 /* The options as JSON members (summary_only: those at the head of summary.json). */
 void ctrl_options_json(json_out_t *j, const ctrl_options_t *o, int summary_only);
+/* The realism factors as they were set: the "realism" object (of the options
+ * record and of summary.json). */
+void ctrl_options_realism_json(json_out_t *j, const ctrl_options_t *o);
 
 #endif

@@ -33,6 +33,26 @@ static int bad(const char *what, const char *why)
     return 2;
 }
 
+/* The realism factors need sensors a backend may not have (hal_ops_t.caps):
+ * 0, or -1 with a message naming the option and the backends that have them. */
+static int check_backend_caps(const hal_t *h, const hyq_ctrl_config_t *c, char *err, size_t errlen)
+{
+    char with[128];
+    if (c->grf_source == CTRL_GRF_JOINT_TORQUES && !hal_supports(h, HAL_OP_JOINT_TORQUE)) {
+        hal_backends_with(HAL_OP_JOINT_TORQUE, with, sizeof(with));
+        snprintf(err, errlen, "--grf-source=torques needs joint-torque sensors, which --hal=%s does not provide "
+                 "(the DBC has no frame for them): use %s", hal_name(h), with);
+        return -1;
+    }
+    if (c->trunk_state == CTRL_TRUNK_STATE_LEG_ODOMETRY && !hal_supports(h, HAL_OP_IMU_MODEL)) {
+        hal_backends_with(HAL_OP_IMU_MODEL, with, sizeof(with));
+        snprintf(err, errlen, "--trunk-state=estimate needs the simulated IMU model, which --hal=%s does not carry: "
+                 "use %s", hal_name(h), with);
+        return -1;
+    }
+    return 0;
+}
+
 /* The backend, and the fault decorator around it when --fault was given. */
 static int open_hal(trial_t *t, const ctrl_options_t *o)
 {
@@ -40,6 +60,11 @@ static int open_hal(trial_t *t, const ctrl_options_t *o)
         char spec[200]; /* bad input is one line, whatever it contained (found by test_faults_bus.py) */
         snprintf(spec, sizeof(spec), "--hal=%s", o->hal_spec);
         return bad(program_one_line(spec), program_one_line(t->hal.error));
+    }
+    char err[512];
+    if (check_backend_caps(&t->hal, &o->cfg, err, sizeof(err)) != 0) {
+        hal_close(&t->hal);
+        return bad(err, "");
     }
     if (o->n_faults > 0) {
         hal_t inner = t->hal;

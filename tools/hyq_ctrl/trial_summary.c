@@ -150,6 +150,7 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_string(j, "definition", "sqrt(mean over ticks and the 16 outputs of (target - prediction)^2) / "
                                  "(max - min of all 16 targets during training)");
     json_end_object(j);
+    ctrl_options_realism_json(j, t->opt);
     json_begin_object(j, "disturbance");
     json_number(j, "start_s", c->delay_start_tick * dt);
     json_int(j, "ticks", (long long)c->delay_ticks);
