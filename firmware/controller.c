@@ -125,7 +125,20 @@ static void update_nrmse(hyq_ctrl_t *c, const float *y_pred, const float *y_tgt,
     c->tel.nrmse_avg = c->nrmse_sum / (float)c->nrmse_count;
 }
 
-static void sense(hyq_ctrl_t *c, const hyq_sensors_t *s, int update, hyq_sensors_t *view);
+/* The firmware's view of the world: the HAL's sensors, with the foot forces
+ * and the trunk height replaced by the robot's own estimates when configured. */
+static void sense(hyq_ctrl_t *c, const hyq_sensors_t *s, int update, hyq_sensors_t *view)
+{
+    *view = *s;
+    if (c->cfg.grf_source == CTRL_GRF_JOINT_TORQUES)
+        grf_from_torque(s->q, s->tau, s->trunk_rpy[0], s->trunk_rpy[1], view->grf);
+    if (c->cfg.trunk_state == CTRL_TRUNK_STATE_LEG_ODOMETRY) {
+        if (update)
+            leg_odometry_step(&c->odometry, s, c->stance_prev);
+        view->trunk_z = c->odometry.z;
+        view->trunk_zd = c->odometry.zd;
+    }
+}
 
 hyq_fault_t hyq_ctrl_rearm(hyq_ctrl_t *c, const hyq_sensors_t *s)
 {
@@ -155,21 +168,6 @@ static void step_safe(hyq_ctrl_t *c, const hyq_sensors_t *s, const trot_output_t
     memcpy(tel->tau, cmd->tau, sizeof(cmd->tau));
     memcpy(tel->stance_pse, tgt.stance, HYQ_NUM_LEGS);
     c->tick++;
-}
-
-/* The firmware's view of the world: the HAL's sensors, with the foot forces
- * and the trunk height replaced by the robot's own estimates when configured. */
-static void sense(hyq_ctrl_t *c, const hyq_sensors_t *s, int update, hyq_sensors_t *view)
-{
-    *view = *s;
-    if (c->cfg.grf_source == CTRL_GRF_JOINT_TORQUES)
-        grf_from_torque(s->q, s->tau, s->trunk_rpy[0], s->trunk_rpy[1], view->grf);
-    if (c->cfg.trunk_state == CTRL_TRUNK_STATE_LEG_ODOMETRY) {
-        if (update)
-            leg_odometry_step(&c->odometry, s, c->stance_prev);
-        view->trunk_z = c->odometry.z;
-        view->trunk_zd = c->odometry.zd;
-    }
 }
 
 /* The test hook of hyq_ctrl_config_t.test_nan_clock_from_tick. */

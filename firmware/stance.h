@@ -32,8 +32,8 @@ typedef struct {
 
 void rse_params_default(rse_params_t *p, float z_ground);
 void rse_init(rse_t *r, const rse_params_t *p);
-/* q_cmd: the commanded joints (HAA from the generator, HFE/KFE from the
- * network).  Writes stance[4]. */
+/* q_cmd: the commanded joints (HFE/KFE from the network once it drives, HAA
+ * from its clock-free law on them).  Writes stance[4]. */
 void rse_step(rse_t *r, const float q_cmd[HYQ_NUM_JOINTS], uint8_t stance[HYQ_NUM_LEGS]);
 
 #endif
