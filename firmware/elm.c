@@ -9,10 +9,56 @@
 
 #include "linalg_small.h"
 #include "rng.h"
+#include "simd.h"
+#ifndef ELM_LIBM_TANH
+#include "fast_tanh.h"
+#define elm_tanhf hyq_fast_tanhf
+#else
+#define elm_tanhf tanhf
+#endif
 
-static int w_in_index(const elm_t *e, int n, int k)
+/* Where W_in(n, k) lives (the layouts of elm_forward.h). */
+static long w_in_index(const elm_t *e, int n, int k)
 {
-    return ((n / ELM_BLOCK) * e->fan_in + k) * ELM_BLOCK + n % ELM_BLOCK;
+#ifdef ELM_W_IN_FLOAT
+    return ((long)(n / ELM_BLOCK) * e->fan_in + k) * ELM_BLOCK + n % ELM_BLOCK;
+#else
+    return ((long)(k / 4) * e->hidden_pad + n) * 4 + k % 4;
+#endif
+}
+
+#ifndef ELM_W_IN_FLOAT
+/* int8 form: the step for weights in [-a, a): the smallest power of two with
+ * a <= 127 step, so that the integers use 64..127 levels each side. */
+static float int8_step(float a)
+{
+    int ex;
+    const float m = frexpf(a / 127.0f, &ex);        /* a / 127 = m 2^ex, m in [0.5, 1) */
+    return ldexpf(1.0f, m == 0.5f ? ex - 1 : ex);
+}
+
+/* Nearest integer multiple of the step (half away from zero), or -ERANGE. */
+static int quantise(float w, float step, int8_t *q)
+{
+    const float v = w / step;                       /* exact: step is a power of two */
+    if (!(fabsf(v) <= 127.0f))
+        return -ERANGE;
+    *q = (int8_t)(int)(v + (v < 0.0f ? -0.5f : 0.5f));
+    return 0;
+}
+#endif
+
+static void update_qsum(elm_t *e, int n)
+{
+#ifndef ELM_W_IN_FLOAT
+    int32_t s = 0;
+    for (int k = 0; k < e->fan_in; k++)
+        s += e->w_in[w_in_index(e, n, k)];
+    e->w_in_qsum[n] = s;
+#else
+    (void)e;
+    (void)n;
+#endif
 }
 
 void elm_config_default(elm_config_t *c)
@@ -42,7 +88,7 @@ static int config_ok(const elm_config_t *c)
            c->hidden >= 1 && c->hidden <= ELM_MAX_HIDDEN &&
            c->alpha > 0.0f && isfinite(c->alpha) &&
            (c->input_mode == ELM_INPUT_GRF || c->input_mode == ELM_INPUT_GRF_BINARY) &&
-           c->input_lo < c->input_hi && isfinite(c->input_lo) && isfinite(c->input_hi) &&
+           c->input_lo < c->input_hi && fabsf(c->input_lo) < ELM_X_LIMIT && fabsf(c->input_hi) < ELM_X_LIMIT &&
            c->w_in_range >= 0.0f && isfinite(c->w_in_range) &&
            (c->w_in_range > 0.0f || (c->w_in_gain > 0.0f && isfinite(c->w_in_gain))) &&
            isfinite(c->bias) &&
@@ -60,6 +106,8 @@ int elm_init(elm_t *e, const elm_config_t *c)
     e->cfg = *c;
     const int nh = c->hidden;
     e->fan_in = c->taps * ELM_NUM_INPUTS;
+    e->hidden_pad = ((nh + ELM_BLOCK - 1) / ELM_BLOCK) * ELM_BLOCK;
+    e->kernel = (uint8_t)hyq_kernel_best();
     e->ticks = e->train_ticks = e->skipped_updates = 0;
 
     if (grf_binarizer_init(&e->binarizer, c->binary_window, c->binary_threshold,
@@ -82,11 +130,22 @@ int elm_init(elm_t *e, const elm_config_t *c)
      * the storage layout, so a seed means the same network everywhere. */
     rng_t rng;
     rng_seed(&rng, c->seed);
-    for (int i = 0; i < ELM_MAX_FAN_IN * ELM_HIDDEN_PAD; i++)
-        e->w_in[i] = 0.0f;
-    for (int n = 0; n < nh; n++)
-        for (int k = 0; k < e->fan_in; k++)
-            e->w_in[w_in_index(e, n, k)] = rng_uniform(&rng, -a, a);
+#ifdef ELM_W_IN_FLOAT
+    (void)elm_reset_input_weights(e, 1.0f);
+#else
+    (void)elm_reset_input_weights(e, int8_step(a));
+#endif
+    for (int n = 0; n < nh; n++) {
+        for (int k = 0; k < e->fan_in; k++) {
+            const float w = rng_uniform(&rng, -a, a);
+#ifdef ELM_W_IN_FLOAT
+            e->w_in[w_in_index(e, n, k)] = w;
+#else
+            (void)quantise(w, e->w_in_step, &e->w_in[w_in_index(e, n, k)]);   /* |w| < 127 steps */
+#endif
+        }
+        update_qsum(e, n);
+    }
     /* Bias input: one weight per tap and unit, as if it went through the buffer. */
     for (int n = 0; n < nh; n++) {
         float s = 0.0f;
@@ -104,34 +163,59 @@ int elm_init(elm_t *e, const elm_config_t *c)
 
 float elm_input_weight(const elm_t *e, int n, int k)
 {
-    return e->w_in[w_in_index(e, n, k)];
+    return e->w_in_step * (float)e->w_in[w_in_index(e, n, k)];
 }
 
-void elm_set_input_weight(elm_t *e, int n, int k, float w)
+int elm_set_input_weight(elm_t *e, int n, int k, float w)
 {
+#ifdef ELM_W_IN_FLOAT
     e->w_in[w_in_index(e, n, k)] = w;
+#else
+    int8_t q;
+    if (quantise(w, e->w_in_step, &q) != 0 || e->w_in_step * (float)q != w)
+        return -ERANGE;
+    e->w_in[w_in_index(e, n, k)] = q;
+    update_qsum(e, n);
+#endif
+    return 0;
+}
+
+int elm_reset_input_weights(elm_t *e, float s)
+{
+    for (long i = 0; i < (long)(sizeof e->w_in / sizeof e->w_in[0]); i++)
+        e->w_in[i] = 0;
+#ifdef ELM_W_IN_FLOAT
+    (void)s;
+    e->w_in_step = 1.0f;
+#else
+    for (int n = 0; n < ELM_HIDDEN_PAD; n++)
+        e->w_in_qsum[n] = 0;
+    int ex;
+    if (!(s > 0.0f) || !isfinite(s) || frexpf(s, &ex) != 0.5f)
+        return -EINVAL;
+    e->w_in_step = s;
+#endif
+    return 0;
+}
+
+/* h = tanh(b + z): one vectorised pass over the units. */
+HYQ_SIMD_CLONES
+static void activation(const float *restrict b, const float *restrict z, int n, float *restrict h)
+{
+    for (int i = 0; i < n; i++)
+        h[i] = elm_tanhf(b[i] + z[i]);
 }
 
 void elm_hidden_from_window(const elm_t *e, const float *window, float *h)
 {
-    const int nh = e->cfg.hidden, fan_in = e->fan_in;
-    for (int n0 = 0; n0 < nh; n0 += ELM_BLOCK) {
-        /* ELM_BLOCK running sums fed by one contiguous stream of weights; the
-         * summation order is fixed, so the result does not depend on the vector width. */
-        float acc[ELM_BLOCK];
-        for (int j = 0; j < ELM_BLOCK; j++)
-            acc[j] = 0.0f;
-        const float *wb = &e->w_in[(n0 / ELM_BLOCK) * fan_in * ELM_BLOCK];
-        for (int k = 0; k < fan_in; k++) {
-            const float xk = window[k];
-            const float *wk = &wb[k * ELM_BLOCK];
-            for (int j = 0; j < ELM_BLOCK; j++)
-                acc[j] += wk[j] * xk;
-        }
-        const int nb = nh - n0 < ELM_BLOCK ? nh - n0 : ELM_BLOCK;
-        for (int j = 0; j < nb; j++)
-            h[n0 + j] = tanhf(e->b_hidden[n0 + j] + acc[j]);
-    }
+    float z[ELM_HIDDEN_PAD];
+#ifdef ELM_W_IN_FLOAT
+    elm_forward_float(e->w_in, window, e->cfg.taps, e->hidden_pad, z);
+#else
+    elm_forward_int8((hyq_kernel_t)e->kernel, e->w_in, e->w_in_qsum, window, e->cfg.taps,
+                     e->hidden_pad, e->w_in_step, z);
+#endif
+    activation(e->b_hidden, z, e->cfg.hidden, h);
 }
 
 void elm_step(elm_t *e, const float grf[4], const float *target, int train, float y_out[16])

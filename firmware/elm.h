@@ -7,6 +7,12 @@
  *
  * Fixed memory: elm_t holds everything in fixed-size arrays (no pointers);
  * sizeof(elm_t) is the whole footprint.  One elm_step per control tick.
+ *
+ * Compile-time options (the same for every object of a build):
+ *   -DELM_MAX_TAPS=M, -DELM_MAX_HIDDEN=N  the maxima (80 = what the Cortex-M4F
+ *                       holds; the host programs are built with 160 and 320)
+ *   -DELM_W_IN_FLOAT    W_in as float32 instead of int8 + power-of-two step
+ *   -DELM_LIBM_TANH     libm tanhf instead of fast_tanh.h
  */
 #ifndef HYQ_ELM_H
 #define HYQ_ELM_H
@@ -22,9 +28,9 @@
 #define ELM_NUM_INPUTS  4      /* vertical GRF per foot, LF RF LH RH [N] */
 #define ELM_NUM_OUTPUTS 16     /* HFE/KFE positions [rad] then speeds [rad/s] */
 #define ELM_MAX_FAN_IN  (ELM_MAX_TAPS * ELM_NUM_INPUTS)
-#define ELM_BLOCK       16     /* hidden units computed together (SIMD-friendly) */
 #define ELM_HIDDEN_PAD  (((ELM_MAX_HIDDEN + ELM_BLOCK - 1) / ELM_BLOCK) * ELM_BLOCK)
 
+#include "elm_forward.h"
 #include "grf_binarizer.h"
 #include "minmax_scaler.h"
 #include "rls.h"
@@ -44,6 +50,16 @@ ELM_STATIC_ASSERT(MINMAX_MAX_CHANNELS >= ELM_NUM_OUTPUTS, "scaler has too few ch
 
 typedef enum { ELM_INPUT_GRF = 0, ELM_INPUT_GRF_BINARY = 1 } elm_input_mode_t;
 
+/* W_in's storage form (elm_forward.h).  The int8 form is the float draw
+ * rounded to the nearest multiple of a power-of-two step (<= 127 steps). */
+#ifdef ELM_W_IN_FLOAT
+typedef float elm_w_in_t;
+#define ELM_W_IN_FORM "float32"
+#else
+typedef int8_t elm_w_in_t;
+#define ELM_W_IN_FORM "int8"
+#endif
+
 typedef struct {
     int taps;                      /* M, 1..ELM_MAX_TAPS (paper 80) */
     int hidden;                    /* N, 1..ELM_MAX_HIDDEN (paper 80) */
@@ -51,7 +67,7 @@ typedef struct {
     uint32_t seed;                 /* seed of W_in (and of W_out when w_out_init > 0) */
     elm_input_mode_t input_mode;
     /* input scaling: MinMax onto [input_lo, input_hi], fitted while training */
-    float input_lo, input_hi;      /* -1.5, 1.5 */
+    float input_lo, input_hi;      /* -1.5, 1.5; |lo|, |hi| < 4 (ELM_X_LIMIT) */
     /* W_in ~ U[-a, a): a = w_in_range if > 0 (0.5 = the original code),
      * else automatic a = w_in_gain * sqrt(3 / fan_in) / max(|input_lo|, |input_hi|),
      * i.e. a pre-activation standard deviation of about w_in_gain for full-scale inputs. */
@@ -81,11 +97,15 @@ typedef struct {
     grf_binarizer_t binarizer;
     minmax_scaler_t x_scaler, y_scaler;
     tap_buffer_t buffer;
-    /* W_in in blocks of ELM_BLOCK units: W_in(n, k) at
-     * w_in[((n / ELM_BLOCK) * fan_in + k) * ELM_BLOCK + n % ELM_BLOCK]; units past
-     * `hidden` in the last block have zero weights.  Each block is one contiguous
-     * stream and its ELM_BLOCK sums stay in registers (docs/network.md). */
-    float w_in[ELM_MAX_FAN_IN * ELM_HIDDEN_PAD];
+    int hidden_pad;                                /* hidden rounded up to ELM_BLOCK */
+    uint8_t kernel;                                /* hyq_kernel_t, elm_init picks the best */
+    /* W_in in the layout of its form (elm_forward.h); units past `hidden` have
+     * zero weights.  int8: W_in(n, k) = w_in_step * w_in[...]. */
+    elm_w_in_t w_in[ELM_MAX_FAN_IN * ELM_HIDDEN_PAD];
+    float w_in_step;                               /* int8: a power of two; float: 1 */
+#ifndef ELM_W_IN_FLOAT
+    int32_t w_in_qsum[ELM_HIDDEN_PAD];             /* sum over k of the integers (AVX-512 kernel) */
+#endif
     float b_hidden[ELM_MAX_HIDDEN];                /* folded bias input */
     float h[ELM_MAX_HIDDEN];                       /* last hidden state */
     rls_t rls;                                     /* readout W_out and its P */
@@ -111,7 +131,13 @@ void elm_step(elm_t *e, const float grf[4], const float *target, int train, floa
 void elm_hidden_from_window(const elm_t *e, const float *window, float *h);
 /* W_in(n, k) for k = 4 * tap + input, tap 0 = newest (reference / tests). */
 float elm_input_weight(const elm_t *e, int n, int k);
-/* Overwrite W_in(n, k), e.g. with weights from elsewhere (tests, a stored network). */
-void  elm_set_input_weight(elm_t *e, int n, int k, float w);
+/* Overwrite W_in(n, k), e.g. with weights from elsewhere (tests, a stored network).
+ * 0, or -ERANGE (nothing written) when the form cannot hold w exactly (int8:
+ * w must be an integer multiple of the step, at most 127 steps). */
+int   elm_set_input_weight(elm_t *e, int n, int k, float w);
+/* int8 form: make the step s (a power of two) and every weight 0, before
+ * writing weights by hand.  0, or -EINVAL (s not a power of two; float form:
+ * weights zeroed, s ignored). */
+int   elm_reset_input_weights(elm_t *e, float s);
 
 #endif

@@ -7,6 +7,9 @@
 #ifndef HYQ_LINALG_SMALL_H
 #define HYQ_LINALG_SMALL_H
 
+#include <stdint.h>
+#include <string.h>
+
 /* Solves M x = b for a symmetric positive-definite 6x6 M (only the lower
  * triangle is read).  Returns 0, or -1 if M is not numerically SPD (x = 0). */
 int spd_solve6(const float M[6][6], const float b[6], float x[6]);
@@ -17,14 +20,17 @@ void rot_from_rpy(float roll, float pitch, float yaw, float R[3][3]);
 void mat3_mul_vec(const float R[3][3], const float x[3], float y[3]);
 void mat3_tmul_vec(const float R[3][3], const float x[3], float y[3]);
 
-/* 1 if x[0..n) are all finite.  x * 0 is 0 for a finite x and NaN for NaN or
- * Inf, so one bad value turns the sum into NaN: no branch per element. */
+/* 1 if x[0..n) are all finite: no value has an all-ones exponent (an
+ * integer test, no FP add chain, no branch per element; vectorises). */
 static inline int vec_all_finite(const float *x, int n)
 {
-    float s = 0.0f;
-    for (int i = 0; i < n; i++)
-        s += x[i] * 0.0f;
-    return s == 0.0f;
+    uint32_t bad = 0;
+    for (int i = 0; i < n; i++) {
+        uint32_t b;
+        memcpy(&b, &x[i], sizeof b);
+        bad |= (b & 0x7f800000u) == 0x7f800000u;
+    }
+    return bad == 0;
 }
 
 #endif

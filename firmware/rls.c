@@ -8,17 +8,29 @@
  * update) out of the vector loops.  Columns of the packed triangle are
  * contiguous in memory.
  * Inner loops are written in chunks of RLS_LANES with a fixed trip count so
- * that -O2 vectorises them (gcc's default cost model at -O2 only vectorises
- * loops that need no scalar remainder); the remainder is a short scalar loop.
+ * that they vectorise; the remainder is a short loop.  On x86-64 hosts the
+ * update and the readout are built per vector ISA (simd.h), and passes 1 and
+ * 3 have AVX-512 versions (rls_x86.c): all do the same operations in the
+ * same order as the C here, so every path gives the same bits.
  */
 #include "rls.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 
 #include "linalg_small.h"
+#include "simd.h"
 
-#define RLS_LANES 8
+#define RLS_LANES 16               /* one AVX-512 vector of floats */
+/* Partial sums of the readout over the hidden units (i mod RLS_PARTIALS):
+ * independent add chains for an out-of-order core.  The Cortex-M4F keeps one
+ * set of 16 sums in its 32 single-precision registers. */
+#if defined(__x86_64__)
+#define RLS_PARTIALS 4
+#else
+#define RLS_PARTIALS 1
+#endif
 
 int rls_init(rls_t *r, int n, int outputs, float alpha)
 {
@@ -28,6 +40,7 @@ int rls_init(rls_t *r, int n, int outputs, float alpha)
     r->n = n;
     r->outputs = outputs;
     r->updates = 0;
+    r->kernel = (uint8_t)hyq_kernel_best();
     for (int i = 0; i < (int)(sizeof r->u / sizeof r->u[0]); i++)
         r->u[i] = 0.0f;
     for (int i = 0; i < RLS_MAX_N; i++) {
@@ -41,19 +54,33 @@ int rls_init(rls_t *r, int n, int outputs, float alpha)
     return 0;
 }
 
-/* All RLS_MAX_OUT outputs (the padding ones are 0). */
-static void predict_all(const rls_t *r, const float *h, float acc[RLS_MAX_OUT])
+/* All RLS_MAX_OUT outputs (the padding ones are 0): y(o) = sum_i W(i,o) h(i),
+ * summed as RLS_PARTIALS interleaved partial sums, then those in order. */
+static inline void predict_all(const rls_t *restrict r, const float *restrict h, float acc[RLS_MAX_OUT])
 {
-    for (int o = 0; o < RLS_MAX_OUT; o++)
-        acc[o] = 0.0f;
-    for (int i = 0; i < r->n; i++) {
+    float part[RLS_PARTIALS][RLS_MAX_OUT] = {{0.0f}};
+    const int n = r->n, n_full = n - n % RLS_PARTIALS;
+    for (int i = 0; i < n_full; i += RLS_PARTIALS)
+        for (int p = 0; p < RLS_PARTIALS; p++) {
+            const float *wi = &r->w[(i + p) * RLS_MAX_OUT];
+            const float hi = h[i + p];
+            for (int o = 0; o < RLS_MAX_OUT; o++)
+                part[p][o] += wi[o] * hi;
+        }
+    for (int i = n_full; i < n; i++) {
         const float *wi = &r->w[i * RLS_MAX_OUT];
-        const float hi = h[i];
         for (int o = 0; o < RLS_MAX_OUT; o++)
-            acc[o] += wi[o] * hi;
+            part[i - n_full][o] += wi[o] * h[i];
+    }
+    for (int o = 0; o < RLS_MAX_OUT; o++) {
+        float s = part[0][o];
+        for (int p = 1; p < RLS_PARTIALS; p++)
+            s += part[p][o];
+        acc[o] = s;
     }
 }
 
+HYQ_SIMD_CLONES
 void rls_predict(const rls_t *r, const float *h, float *y)
 {
     float acc[RLS_MAX_OUT];
@@ -62,26 +89,37 @@ void rls_predict(const rls_t *r, const float *h, float *y)
         y[o] = acc[o];
 }
 
-/* sum a[i] b[i] with RLS_LANES independent partial sums: breaks the serial
- * add chain (latency-bound otherwise) and vectorises; summation order is
- * fixed, so results are deterministic. */
-static float dot(const float *restrict a, const float *restrict b, int n)
+/* sum a[i] b[i]: element i goes into partial sum i mod RLS_LANES (breaks
+ * the serial add chain, vectorises), then the partial sums are added as a
+ * halving tree (lane l += lane l + w, w = 8, 4, 2, 1), as a vector unit adds
+ * its two halves.  The order is fixed: deterministic, and the AVX-512 pass 1
+ * does exactly this. */
+static inline float dot(const float *restrict a, const float *restrict b, int n)
 {
     float part[RLS_LANES] = {0.0f};
     int i = 0;
+#if RLS_COL_PAD == RLS_LANES
+    /* a: a padded column (zeros past n), b: zeros past n too (pass 1's copy
+     * of h), so whole chunks add exactly what the masked tail adds (a partial
+     * sum is never -0, so adding a product 0 leaves it as it is). */
+    for (; i < n; i += RLS_LANES)
+        for (int l = 0; l < RLS_LANES; l++)
+            part[l] += a[i + l] * b[i + l];
+#else
     for (; i + RLS_LANES <= n; i += RLS_LANES)
         for (int l = 0; l < RLS_LANES; l++)
             part[l] += a[i + l] * b[i + l];
-    float s = 0.0f;
-    for (; i < n; i++)
-        s += a[i] * b[i];
-    for (int l = 0; l < RLS_LANES; l++)
-        s += part[l];
-    return s;
+    for (int l = 0; l < n - i; l++)
+        part[l] += a[i + l] * b[i + l];
+#endif
+    for (int w = RLS_LANES / 2; w >= 1; w /= 2)
+        for (int l = 0; l < w; l++)
+            part[l] += part[l + w];
+    return part[0];
 }
 
 /* The Bierman column step: u <- u + lam b, b <- b + v u_old (same i). */
-static void column_update(float *restrict u, float *restrict b, float lam, float v, int n)
+static inline void column_update(float *restrict u, float *restrict b, float lam, float v, int n)
 {
     int i = 0;
     for (; i + RLS_LANES <= n; i += RLS_LANES)
@@ -97,6 +135,33 @@ static void column_update(float *restrict u, float *restrict b, float lam, float
     }
 }
 
+/* Two column steps, j and j + 1, in one sweep over rows i < j: the same
+ * operations in the same order as two column_update calls (row i of column
+ * j + 1 sees b after column j), but b stays in a register between them
+ * instead of a store and a reload: b's add chain across the columns is the
+ * update's critical path. */
+static inline void column_update2(float *restrict u0, float *restrict u1, float *restrict b,
+                                  float lam0, float v0, float lam1, float v1, int n)
+{
+    int i = 0;
+    for (; i + RLS_LANES <= n; i += RLS_LANES)
+        for (int l = 0; l < RLS_LANES; l++) {
+            const float uo0 = u0[i + l], uo1 = u1[i + l], bo = b[i + l];
+            u0[i + l] = uo0 + lam0 * bo;
+            const float b1 = bo + v0 * uo0;
+            u1[i + l] = uo1 + lam1 * b1;
+            b[i + l] = b1 + v1 * uo1;
+        }
+    for (; i < n; i++) {
+        const float uo0 = u0[i], uo1 = u1[i], bo = b[i];
+        u0[i] = uo0 + lam0 * bo;
+        const float b1 = bo + v0 * uo0;
+        u1[i] = uo1 + lam1 * b1;
+        b[i] = b1 + v1 * uo1;
+    }
+}
+
+HYQ_SIMD_CLONES
 float rls_update(rls_t *r, const float *h, const float *y)
 {
     const int n = r->n;
@@ -106,10 +171,21 @@ float rls_update(rls_t *r, const float *h, const float *y)
     /* Pass 1: f = U^T h (old U).  Columns are independent, so their dot
      * products overlap in the pipeline instead of serialising with pass 3. */
     float f[RLS_MAX_N], lam[RLS_MAX_N], v[RLS_MAX_N];
-    const float *colr = r->u;            /* column j: j entries */
-    for (int j = 0; j < n; j++) {
-        f[j] = h[j] + dot(colr, h, j);
-        colr += j;
+#ifdef HYQ_HAVE_X86_KERNELS
+    if (r->kernel == HYQ_KERNEL_AVX512) {
+        rls_pass1_avx512(r->u, h, n, f);
+    } else
+#endif
+    {
+#if RLS_COL_PAD == RLS_LANES
+        float hp[RLS_MAX_N + RLS_LANES];  /* h with zeros up to the padded length */
+        for (int i = 0; i < n + RLS_LANES; i++)
+            hp[i] = i < n ? h[i] : 0.0f;
+#else
+        const float *hp = h;
+#endif
+        for (int j = 0; j < n; j++)
+            f[j] = h[j] + dot(&r->u[rls_col_start(j)], hp, j);    /* column j: j entries */
     }
     /* Pass 2: the scalar recursion a_j = a_{j-1} + d_j f_j^2 (a_{-1} = 1),
      * d_j <- d_j a_{j-1} / a_j, lambda_j = -f_j / a_{j-1}.  One division per
@@ -124,13 +200,26 @@ float rls_update(rls_t *r, const float *h, const float *y)
         a = a_new;
         inv_a_old = inv_a;
     }
-    /* Pass 3: U(:,j) <- U(:,j) + lambda_j b, b <- b + v_j U_old(:,j), b_j = v_j. */
+    /* Pass 3: U(:,j) <- U(:,j) + lambda_j b, b <- b + v_j U_old(:,j), b_j = v_j;
+     * two columns per sweep (column j + 1 also has row j, after b_j = v_j). */
     float *b = r->gain;                  /* unnormalised gain, becomes k = b / a */
-    float *col = r->u;
-    for (int j = 0; j < n; j++) {
-        column_update(col, b, lam[j], v[j], j);
+    int j = 0;
+#ifdef HYQ_HAVE_X86_KERNELS
+    if (r->kernel == HYQ_KERNEL_AVX512) {
+        rls_pass3_avx512(r->u, b, lam, v, n);
+        j = n;
+    }
+#endif
+    for (; j + 1 < n; j += 2) {
+        float *col = &r->u[rls_col_start(j)], *col1 = &r->u[rls_col_start(j + 1)];
+        column_update2(col, col1, b, lam[j], v[j], lam[j + 1], v[j + 1], j);
         b[j] = v[j];
-        col += j;
+        column_update(&col1[j], &b[j], lam[j + 1], v[j + 1], 1);
+        b[j + 1] = v[j + 1];
+    }
+    for (; j < n; j++) {
+        column_update(&r->u[rls_col_start(j)], b, lam[j], v[j], j);
+        b[j] = v[j];
     }
 
     /* A-priori error with the old W, then W <- W - k e^T. */
@@ -160,7 +249,7 @@ void rls_get_p(const rls_t *r, float *p)
             double s = 0.0;
             int j0 = i > k ? i : k;
             for (int j = j0; j < n; j++) {
-                const float *cj = &r->u[j * (j - 1) / 2];
+                const float *cj = &r->u[rls_col_start(j)];
                 float uij = (i == j) ? 1.0f : cj[i];
                 float ukj = (k == j) ? 1.0f : cj[k];
                 s += (double)uij * (double)r->d[j] * (double)ukj;

@@ -17,6 +17,8 @@
 #ifndef HYQ_RLS_H
 #define HYQ_RLS_H
 
+#include <stdint.h>
+
 #ifndef RLS_MAX_N
 #ifdef ELM_MAX_HIDDEN
 #define RLS_MAX_N ELM_MAX_HIDDEN
@@ -25,12 +27,34 @@
 #endif
 #endif
 #define RLS_MAX_OUT 16
-/* Strict upper triangle, packed by columns: U(i,j), i < j, at u[j(j-1)/2 + i]. */
-#define RLS_U_SIZE (RLS_MAX_N * (RLS_MAX_N - 1) / 2)
+/* Strict upper triangle, packed by columns: U(i,j), i < j, at
+ * u[rls_col_start(j) + i].  On x86-64 hosts each column is padded to a
+ * multiple of RLS_COL_PAD floats (64 bytes) and starts 64-byte aligned, so
+ * that the AVX-512 column sweep reads and writes whole vectors that never
+ * straddle two columns; the padding stays 0.  The target packs them tight. */
+#if defined(__x86_64__)
+#define RLS_COL_PAD 16
+#else
+#define RLS_COL_PAD 1
+#endif
+/* sum over l < j of ceil(l / P) P = P (K + 1) (P K + 2 r) / 2 with
+ * j - 1 = K P + r (for P = 1: j (j - 1) / 2). */
+#define RLS_COL_START(j) ((j) < 1 ? 0L : \
+    (long)RLS_COL_PAD * (((j) - 1) / RLS_COL_PAD + 1) * \
+    ((long)RLS_COL_PAD * (((j) - 1) / RLS_COL_PAD) + 2L * (((j) - 1) % RLS_COL_PAD)) / 2)
+#define RLS_U_SIZE (RLS_COL_START(RLS_MAX_N))
+#if RLS_COL_PAD == 1
+#define RLS_U_ALIGN
+#elif defined(__cplusplus)
+#define RLS_U_ALIGN alignas(64)
+#else
+#define RLS_U_ALIGN _Alignas(64)
+#endif
 
 typedef struct {
     int   n, outputs;
-    float u[RLS_U_SIZE > 0 ? RLS_U_SIZE : 1];
+    uint8_t kernel;                     /* hyq_kernel_t (simd.h), rls_init picks the best */
+    RLS_U_ALIGN float u[RLS_U_SIZE > 0 ? RLS_U_SIZE : 1];
     float d[RLS_MAX_N];
     /* W(i,o) at w[i * RLS_MAX_OUT + o]; columns o >= outputs stay 0, so the
      * readout loops always run over RLS_MAX_OUT (a constant the compiler vectorises). */
@@ -39,6 +63,11 @@ typedef struct {
     float err[RLS_MAX_OUT];             /* last a-priori error e */
     unsigned long updates;
 } rls_t;
+
+static inline long rls_col_start(int j)
+{
+    return RLS_COL_START(j);
+}
 
 /* U = I, D = 1/alpha, W = 0.  0, or -EINVAL (n, outputs out of range, alpha not > 0). */
 int  rls_init(rls_t *r, int n, int outputs, float alpha);
@@ -50,5 +79,10 @@ void rls_predict(const rls_t *r, const float *h, float *y);
 float rls_update(rls_t *r, const float *h, const float *y);
 /* P = U D U^T as a dense n x n row-major matrix (tests / diagnostics, O(n^3)). */
 void rls_get_p(const rls_t *r, float *p);
+
+/* AVX-512 versions of the update's passes 1 and 3 (rls_x86.c, x86-64 hosts):
+ * f = U^T h + h, and the column sweep; the same bits as the C in rls.c. */
+void rls_pass1_avx512(const float *u, const float *h, int n, float *f);
+void rls_pass3_avx512(float *u, float *b, const float *lam, const float *v, int n);
 
 #endif

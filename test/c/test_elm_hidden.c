@@ -27,11 +27,13 @@ static void test_hidden_matches_hand_computed(void **state)
     elm_config_t c;
     small_config(&c);
     assert_int_equal(elm_init(&e1, &c), 0);
-    /* unit 0: all weights 0.1; unit 1: +0.5 on even k, -0.25 on odd k; unit 2: only k = 7 */
+    /* Weights that both forms hold exactly (int8: multiples of 1/32, <= 127 of them).
+     * unit 0: all weights 0.125; unit 1: +0.5 on even k, -0.25 on odd k; unit 2: only k = 7 */
+    assert_int_equal(elm_reset_input_weights(&e1, 1.0f / 32.0f), 0);
     for (int k = 0; k < 8; k++) {
-        elm_set_input_weight(&e1, 0, k, 0.1f);
-        elm_set_input_weight(&e1, 1, k, (k % 2) ? -0.25f : 0.5f);
-        elm_set_input_weight(&e1, 2, k, k == 7 ? 2.0f : 0.0f);
+        assert_int_equal(elm_set_input_weight(&e1, 0, k, 0.125f), 0);
+        assert_int_equal(elm_set_input_weight(&e1, 1, k, (k % 2) ? -0.25f : 0.5f), 0);
+        assert_int_equal(elm_set_input_weight(&e1, 2, k, k == 7 ? 2.0f : 0.0f), 0);
     }
     e1.b_hidden[0] = 0.0f;
     e1.b_hidden[1] = 0.0f;
@@ -39,10 +41,10 @@ static void test_hidden_matches_hand_computed(void **state)
     const float x[8] = {1.0f, -1.0f, 0.5f, 0.0f, 0.0f, 1.5f, 0.0f, 0.25f};
     float h[3];
     elm_hidden_from_window(&e1, x, h);
-    /* unit 0: 0.1 * (1 - 1 + 0.5 + 1.5 + 0.25) = 0.225
+    /* unit 0: 0.125 * (1 - 1 + 0.5 + 1.5 + 0.25) = 0.28125
      * unit 1: 0.5 * (1 + 0.5 + 0 + 0) - 0.25 * (-1 + 0 + 1.5 + 0.25) = 0.75 - 0.1875 = 0.5625
      * unit 2: -0.5 + 2 * 0.25 = 0 */
-    assert_float_equal(h[0], tanhf(0.225f), 1e-6f);
+    assert_float_equal(h[0], tanhf(0.28125f), 1e-6f);
     assert_float_equal(h[1], tanhf(0.5625f), 1e-6f);
     assert_float_equal(h[2], 0.0f, 1e-6f);
 }
@@ -54,9 +56,10 @@ static void test_step_feeds_scaled_buffer(void **state)
     elm_config_t c;
     small_config(&c);
     elm_init(&e1, &c);
+    assert_int_equal(elm_reset_input_weights(&e1, 1.0f / 64.0f), 0);
     for (int k = 0; k < 8; k++)
         for (int n = 0; n < 3; n++)
-            elm_set_input_weight(&e1, n, k, (n == 0 && k == 0) ? 1.0f : (n == 1 && k == 4) ? 1.0f : 0.0f);
+            assert_int_equal(elm_set_input_weight(&e1, n, k, (n == 0 && k == 0) ? 1.0f : (n == 1 && k == 4) ? 1.0f : 0.0f), 0);
     float y[16], t[16] = {0};
     const float g0[4] = {0.0f, 0.0f, 0.0f, 0.0f}, g1[4] = {400.0f, 0.0f, 0.0f, 0.0f};
     elm_step(&e1, g0, t, 1, y);            /* zero range yet: buffered as the mid-point 0 */
@@ -77,12 +80,13 @@ static void test_weights_reproducible_and_scaled(void **state)
     elm_init(&e1, &c);
     elm_init(&e2, &c);
     const float a = sqrtf(3.0f / 320.0f) / 1.5f;   /* automatic scale, gain 1 */
+    const float amax = a + 0.5f * e1.w_in_step;    /* int8: rounded to the nearest step */
     double sum2 = 0.0;
     for (int n = 0; n < 80; n++)
         for (int k = 0; k < 320; k++) {
             float w = elm_input_weight(&e1, n, k);
             assert_float_equal(w, elm_input_weight(&e2, n, k), 0.0f);
-            assert_true(w >= -a && w <= a);
+            assert_true(w >= -amax && w <= amax);
             sum2 += (double)w * (double)w;
         }
     /* Var of U[-a, a) is a^2 / 3. */
@@ -99,7 +103,7 @@ static void test_weights_reproducible_and_scaled(void **state)
     float wmax = 0.0f;
     for (int k = 0; k < 320; k++)
         wmax = fmaxf(wmax, fabsf(elm_input_weight(&e2, 5, k)));
-    assert_true(wmax > 0.45f && wmax <= 0.5f);
+    assert_true(wmax > 0.45f && wmax <= 0.5f + 0.5f * e2.w_in_step);
 }
 
 /* Default scale: on a trot the tanh units work in their graded range. */

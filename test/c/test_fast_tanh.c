@@ -1,4 +1,4 @@
-/* test_fast_tanh.c - the HYQ_FAST_TANH approximation (firmware/target/fast_tanh.h):
+/* test_fast_tanh.c - the hidden layer's tanh (firmware/fast_tanh.h):
  * its max abs error over the whole real line against double tanh, its
  * symmetry, range, special values and monotonicity. */
 #include <stdarg.h>
@@ -11,7 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "target/fast_tanh.h"
+#include "fast_tanh.h"
 
 static float from_bits(uint32_t b)
 {

@@ -1,0 +1,61 @@
+/*
+ * elm_forward.h - the hidden layer's inner products z = W_in x (before bias
+ * and tanh), the one place the ELM spends most of its tick (docs/network.md §5).
+ *
+ * W_in is stored in one of two forms (compile-time, elm.h):
+ *  - int8 (default): W_in(n, k) = step * q(n, k), q an integer in [-127, 127],
+ *    step a power of two.  The product is computed exactly in integers:
+ *    x is taken in fixed point, X = trunc(x * 2^ELM_X_FRAC_BITS) (exact for
+ *    |x| >= 2^-5; x is clamped to +-ELM_X_LIMIT and a NaN counts as 0), and
+ *        z(n) = (float)(sum_k q(n, k) X(k)) * step * 2^-ELM_X_FRAC_BITS,
+ *    one rounding per unit.  Integer sums do not depend on their order, so
+ *    every implementation below (portable C, AVX2, AVX-512 VNNI) and the
+ *    Cortex-M4F give the same bits.
+ *    Layout: q(n, 4 t + i) at w[(t * npad + n) * 4 + i] (tap t, input i):
+ *    per tap and unit the 4 inputs are one 32-bit word.
+ *  - float (-DELM_W_IN_FLOAT): float32 weights, float sums in input order;
+ *    layout w[((n / 16) * fan_in + k) * 16 + n % 16] (blocks of 16 units).
+ * npad = hidden rounded up to ELM_BLOCK; padding units have zero weights.
+ */
+#ifndef HYQ_ELM_FORWARD_H
+#define HYQ_ELM_FORWARD_H
+
+#include <stdint.h>
+
+#include "simd.h"
+
+#define ELM_BLOCK          16        /* hidden units per block (one AVX-512 vector) */
+#define ELM_X_FRAC_BITS    28        /* fixed-point inputs of the int8 form */
+#define ELM_X_LIMIT        3.99999976f   /* 4 - 2^-22: |X| < 2^30 (AVX2 limbs fit int16) */
+
+/* int8 form: z[0..npad) for a window of taps * 4 inputs (newest tap first).
+ * qsum[n] = sum_k q(n, k) (used by the AVX-512 kernel).  An unavailable kernel
+ * falls back to the portable one. */
+void elm_forward_int8(hyq_kernel_t k, const int8_t *w, const int32_t *qsum, const float *window,
+                      int taps, int npad, float step, float *z);
+/* float form: z[0..npad). */
+void elm_forward_float(const float *w, const float *window, int taps, int npad, float *z);
+
+/* The x86-64 kernels (elm_forward_x86.c); same contract as elm_forward_int8.
+ * HYQ_KERNEL_AVX2: X = hi 2^15 + lo in 16-bit limbs, VPMADDWD;
+ * HYQ_KERNEL_AVX512: X + 2^31 in 8-bit limbs, VPDPBUSD (VNNI). */
+void elm_forward_int8_avx2(const int8_t *w, const float *window, int taps, int npad, float step, float *z);
+void elm_forward_int8_avx512(const int8_t *w, const int32_t *qsum, const float *window,
+                             int taps, int npad, float step, float *z);
+
+/* x -> X of the int8 form (shared definition, see above). */
+static inline int32_t elm_x_fixed(float x)
+{
+    x = x == x ? x : 0.0f;
+    x = x < ELM_X_LIMIT ? x : ELM_X_LIMIT;
+    x = x > -ELM_X_LIMIT ? x : -ELM_X_LIMIT;
+    return (int32_t)(x * (float)(1L << ELM_X_FRAC_BITS));
+}
+
+/* step * 2^-ELM_X_FRAC_BITS: the factor from the integer sum to z (a power of two). */
+static inline float elm_z_scale(float step)
+{
+    return step * (1.0f / (float)(1L << ELM_X_FRAC_BITS));
+}
+
+#endif
