@@ -9,8 +9,9 @@
 #   make bench          also runs bench-arm: instructions per tick (qemu -icount;
 #                       rules and scripts in test/bench/)
 #
-# Two variants of everything: std (libm tanhf) and fast (HYQ_FAST_TANH: the
-# hidden layer's tanhf replaced by firmware/target/fast_tanh.h at compile time).
+# Variants of everything: std (the firmware as it ships: int8 W_in, the fast
+# tanh of firmware/fast_tanh.h), libm (-DELM_LIBM_TANH: newlib's tanhf),
+# wfloat (-DELM_W_IN_FLOAT: W_in in float32), and fma (instruction counts only).
 
 ARM_DIR     := $(BUILD)/arm
 ARM_CC      := arm-none-eabi-gcc
@@ -32,17 +33,19 @@ ARM_LDFLAGS := $(ARM_ARCH) --specs=nano.specs -nostartfiles -T $(ARM_LD) -Wl,--g
 ARM_LIBS    := -lm -lc -lgcc
 ARM_TGT     := startup_m4 semihost insn_counter replay_core replay_main_arm
 ARM_FW_NAMES := $(patsubst firmware/%.c,%,$(wildcard firmware/*.c))
-ARM_VFLAGS_std  :=
-ARM_VFLAGS_fast := -DHYQ_FAST_TANH -include firmware/target/fast_tanh_override.h
+ARM_VFLAGS_std    :=
+ARM_VFLAGS_libm   := -DELM_LIBM_TANH
+ARM_VFLAGS_wfloat := -DELM_W_IN_FLOAT
 # fma: gcc's default contraction (vfma), for the instruction count only.
-ARM_VFLAGS_fma  := -ffp-contract=fast
+ARM_VFLAGS_fma    := -ffp-contract=fast
+ARM_VARIANTS      := std libm wfloat fma
 
 $(BUILD)/.arm-deps-ok: tools/setup_deps.sh
 	@mkdir -p $(BUILD)
 	@tools/setup_deps.sh arm
 	@touch $@
 
-# $(1) = variant: std or fast
+# $(1) = variant
 define ARM_VARIANT
 $(ARM_DIR)/$(1)/fw/%.o: firmware/%.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
 	@mkdir -p $$(dir $$@)
@@ -51,7 +54,7 @@ $(ARM_DIR)/$(1)/tgt/%.o: firmware/target/%.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-
 	@mkdir -p $$(dir $$@)
 	$(ARM_CC) $$(ARM_CFLAGS) $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
 # The same hot-loop flags as the host build (firmware/elm.mk).
-$(ARM_DIR)/$(1)/fw/elm.o $(ARM_DIR)/$(1)/fw/rls.o: ARM_CFLAGS += -funroll-loops
+$(ARM_DIR)/$(1)/fw/elm.o $(ARM_DIR)/$(1)/fw/rls.o $(ARM_DIR)/$(1)/fw/elm_forward.o: ARM_CFLAGS += -funroll-loops
 $(ARM_DIR)/$(1)/hyq_replay.elf: $(patsubst %,$(ARM_DIR)/$(1)/fw/%.o,$(ARM_FW_NAMES)) \
                                  $(patsubst %,$(ARM_DIR)/$(1)/tgt/%.o,$(ARM_TGT)) $(ARM_LD)
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map=$$(basename $$@).map -o $$@ $$(filter %.o,$$^) $(ARM_LIBS)
@@ -66,29 +69,36 @@ $(ARM_DIR)/$(1)/host/%.o: test/arm/%.c | $(FW_GEN_HDR)
 $(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c | $(FW_GEN_HDR)
 	@mkdir -p $$(dir $$@)
 	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
-$(ARM_DIR)/$(1)/host_fw/elm.o $(ARM_DIR)/$(1)/host_fw/rls.o: FW_CFLAGS += -funroll-loops
+$(ARM_DIR)/$(1)/host_fw/elm.o $(ARM_DIR)/$(1)/host_fw/rls.o $(ARM_DIR)/$(1)/host_fw/elm_forward.o \
+$(ARM_DIR)/$(1)/host_fw/elm_forward_x86.o: FW_CFLAGS += -funroll-loops -fvect-cost-model=dynamic
 endef
-$(eval $(call ARM_VARIANT,std))
-$(eval $(call ARM_VARIANT,fast))
-$(eval $(call ARM_VARIANT,fma))
+$(foreach v,$(ARM_VARIANTS),$(eval $(call ARM_VARIANT,$(v))))
 
-# std replays against the project's own host library; fast against the host
-# firmware objects compiled with the same HYQ_FAST_TANH option.
+# std replays against the project's own host library; libm and wfloat against
+# the host firmware objects compiled with the same option.
 $(ARM_DIR)/std/hyq_replay_host: $(ARM_DIR)/std/host/replay_core.o $(ARM_DIR)/std/host/replay_main_host.o $(BUILD)/libhyqfw.a
 	$(CC) -o $@ $^ -lm
-$(ARM_DIR)/fast/hyq_replay_host: $(ARM_DIR)/fast/host/replay_core.o $(ARM_DIR)/fast/host/replay_main_host.o \
-                                 $(patsubst %,$(ARM_DIR)/fast/host_fw/%.o,$(ARM_FW_NAMES))
-	$(CC) -o $@ $^ -lm
+define ARM_HOST_REPLAY
+$(ARM_DIR)/$(1)/hyq_replay_host: $(ARM_DIR)/$(1)/host/replay_core.o $(ARM_DIR)/$(1)/host/replay_main_host.o \
+                                 $(patsubst %,$(ARM_DIR)/$(1)/host_fw/%.o,$(ARM_FW_NAMES))
+	$(CC) -o $$@ $$^ -lm
+endef
+$(foreach v,libm wfloat,$(eval $(call ARM_HOST_REPLAY,$(v))))
 
-# Sizes of the controller's parts as the target compiler sees them.
+# Sizes of the controller's parts as the target compiler sees them, both W_in forms.
 $(ARM_DIR)/mem_layout.o: firmware/target/mem_layout.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
 	@mkdir -p $(dir $@)
 	$(ARM_CC) $(ARM_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(ARM_DIR)/mem_layout_wfloat.o: firmware/target/mem_layout.c | $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_VFLAGS_wfloat) $(DEPFLAGS) -c $< -o $@
 
 .PHONY: firmware-arm
-firmware-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/mem_layout.o
+firmware-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/libm/hyq_replay.elf $(ARM_DIR)/wfloat/hyq_replay.elf \
+              $(ARM_DIR)/mem_layout.o $(ARM_DIR)/mem_layout_wfloat.o
 	python3 test/bench/arm/size_report.py --size $(ARM_SIZE) --nm $(ARM_NM) --cc $(ARM_CC) \
-	    --layout $(ARM_DIR)/mem_layout.o --image std=$(ARM_DIR)/std/hyq_replay.elf \
-	    --image fast_tanh=$(ARM_DIR)/fast/hyq_replay.elf --flags "$(ARM_CFLAGS)" > $(BUILD)/firmware-arm.json.tmp
+	    --layout $(ARM_DIR)/mem_layout.o --layout-wfloat $(ARM_DIR)/mem_layout_wfloat.o \
+	    --image std=$(ARM_DIR)/std/hyq_replay.elf --image libm_tanh=$(ARM_DIR)/libm/hyq_replay.elf \
+	    --image w_in_float=$(ARM_DIR)/wfloat/hyq_replay.elf --flags "$(ARM_CFLAGS)" > $(BUILD)/firmware-arm.json.tmp
 	@mv $(BUILD)/firmware-arm.json.tmp $(BUILD)/firmware-arm.json
 	@cat $(BUILD)/firmware-arm.json

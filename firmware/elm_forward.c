@@ -6,31 +6,108 @@
 
 #include "elm.h"
 
-/* Units per pass of the portable kernel: 4 units x 4 inputs keep their 64-bit
- * sums and the tap's 4 inputs in registers (Cortex-M4: SMLAL, 1 cycle each). */
-#define PORTABLE_UNITS 4
+#include <string.h>
 
-static void forward_int8_portable(const int8_t *w, const float *window, int taps, int npad,
-                                  float step, float *z)
+/* The portable kernel.  Two 16-bit halves per 32-bit word: the weights of
+ * inputs 0 and 2 of a tap (SXTB16 of the tap's word), of inputs 1 and 3
+ * (SXTB16 of it rotated by 8), and the matching halves of X; SMLAD adds two
+ * 16 x 16 products into a 32-bit sum.  Per unit two sums (hi and lo halves of
+ * X), combined exactly in 64 bits at the end.  Bounds: 4 products of at most
+ * 127 * 2^14 per tap and sum, |sum| < 2^31 for taps <= 256.  The Cortex-M4F
+ * has SXTB16 and SMLAD (1 cycle each); elsewhere they are the C below, which
+ * only the test runs (test_elm_kernels: the same bits as the other kernels). */
+#if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_SIMD32)
+#include <arm_acle.h>
+static inline uint32_t sxtb16(uint32_t w) { return (uint32_t)__sxtb16((int8x4_t)w); }
+static inline uint32_t smlad(uint32_t a, uint32_t b, uint32_t acc)
+{
+    return (uint32_t)__smlad((int16x2_t)a, (int16x2_t)b, (int32_t)acc);
+}
+#else
+static inline uint32_t sxtb16(uint32_t w)
+{
+    return (uint32_t)(uint16_t)(int16_t)(int8_t)(w & 0xffu) |
+           (uint32_t)(uint16_t)(int16_t)(int8_t)((w >> 16) & 0xffu) << 16;
+}
+static inline uint32_t smlad(uint32_t a, uint32_t b, uint32_t acc)
+{
+    const int32_t p0 = (int32_t)(int16_t)(a & 0xffffu) * (int16_t)(b & 0xffffu);
+    const int32_t p1 = (int32_t)(int16_t)(a >> 16) * (int16_t)(b >> 16);
+    return acc + (uint32_t)p0 + (uint32_t)p1;          /* modulo 2^32, like the instruction */
+}
+#endif
+_Static_assert(ELM_MAX_TAPS <= 256, "portable kernel: 32-bit sums overflow beyond 256 taps");
+
+static inline uint32_t pack16(int32_t a, int32_t b)
+{
+    return (uint32_t)(uint16_t)a | (uint32_t)(uint16_t)b << 16;
+}
+
+/* One unit's step for one tap: its 4 weights (one word) against the tap's halves. */
+#define PORTABLE_MAC(qp, sh, sl)                                                         \
+    do {                                                                                 \
+        uint32_t word;                                                                   \
+        memcpy(&word, (qp), sizeof word);                                                \
+        const uint32_t q02 = sxtb16(word), q13 = sxtb16(word >> 8 | word << 24);         \
+        sh = smlad(q13, xt->h13, smlad(q02, xt->h02, sh));                               \
+        sl = smlad(q13, xt->l13, smlad(q02, xt->l02, sl));                               \
+    } while (0)
+
+void elm_forward_int8_dsp16(const int8_t *w, const float *window, int taps, int npad, float step,
+                            float *z)
+{
+    /* per tap: hi and lo halves of X for inputs (0, 2) and (1, 3) */
+    struct { uint32_t h02, h13, l02, l13; } x[ELM_MAX_TAPS];
+    for (int t = 0; t < taps; t++) {
+        int32_t hi[4], lo[4];
+        for (int i = 0; i < 4; i++) {
+            const int32_t X = elm_x_fixed(window[4 * t + i]);
+            hi[i] = (X + (1 << 14)) >> 15;       /* arithmetic shift: floor */
+            lo[i] = X - hi[i] * (1 << 15);
+        }
+        x[t].h02 = pack16(hi[0], hi[2]);
+        x[t].h13 = pack16(hi[1], hi[3]);
+        x[t].l02 = pack16(lo[0], lo[2]);
+        x[t].l13 = pack16(lo[1], lo[3]);
+    }
+    const float scale = elm_z_scale(step);
+    for (int n0 = 0; n0 < npad; n0 += 2) {           /* two units per pass: 4 sums in registers */
+        uint32_t sh0 = 0, sl0 = 0, sh1 = 0, sl1 = 0;
+        const int8_t *q = &w[(long)n0 * 4];
+        for (int t = 0; t < taps; t++, q += (long)npad * 4) {
+            const __typeof__(x[0]) *xt = &x[t];
+            PORTABLE_MAC(q, sh0, sl0);
+            PORTABLE_MAC(q + 4, sh1, sl1);
+        }
+        z[n0] = (float)((int64_t)(int32_t)sh0 * (1 << 15) + (int32_t)sl0) * scale;
+        z[n0 + 1] = (float)((int64_t)(int32_t)sh1 * (1 << 15) + (int32_t)sl1) * scale;
+    }
+}
+
+#if !(defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_SIMD32))
+/* The plain C kernel where there is no SMLAD: 64-bit sums (on a Cortex-M
+ * without the DSP extension, SMLAL). */
+static void forward_int8_int64(const int8_t *w, const float *window, int taps, int npad,
+                               float step, float *z)
 {
     int32_t x[ELM_MAX_FAN_IN];
     for (int k = 0; k < 4 * taps; k++)
         x[k] = elm_x_fixed(window[k]);
     const float scale = elm_z_scale(step);
-    for (int n0 = 0; n0 < npad; n0 += PORTABLE_UNITS) {
-        int64_t acc[PORTABLE_UNITS] = {0};
+    for (int n0 = 0; n0 < npad; n0 += 4) {
+        int64_t acc[4] = {0};
         for (int t = 0; t < taps; t++) {
             const int32_t *xt = &x[4 * t];
             const int8_t *q = &w[((long)t * npad + n0) * 4];
-            for (int u = 0; u < PORTABLE_UNITS; u++)
+            for (int u = 0; u < 4; u++)
                 acc[u] += (int64_t)q[4 * u] * xt[0] + (int64_t)q[4 * u + 1] * xt[1] +
                           (int64_t)q[4 * u + 2] * xt[2] + (int64_t)q[4 * u + 3] * xt[3];
         }
-        for (int u = 0; u < PORTABLE_UNITS; u++)
+        for (int u = 0; u < 4; u++)
             z[n0 + u] = (float)acc[u] * scale;
     }
 }
-_Static_assert(ELM_BLOCK % PORTABLE_UNITS == 0, "npad must be a multiple of PORTABLE_UNITS");
+#endif
 
 void elm_forward_int8(hyq_kernel_t k, const int8_t *w, const int32_t *qsum, const float *window,
                       int taps, int npad, float step, float *z)
@@ -48,7 +125,11 @@ void elm_forward_int8(hyq_kernel_t k, const int8_t *w, const int32_t *qsum, cons
     (void)k;
     (void)qsum;
 #endif
-    forward_int8_portable(w, window, taps, npad, step, z);
+#if defined(__ARM_FEATURE_DSP) && defined(__ARM_FEATURE_SIMD32)
+    elm_forward_int8_dsp16(w, window, taps, npad, step, z);
+#else
+    forward_int8_int64(w, window, taps, npad, step, z);
+#endif
 }
 
 /* Blocks of 16 units computed together: each has its own stream of weights

@@ -6,7 +6,7 @@
  *  - int8 (default): W_in(n, k) = step * q(n, k), q an integer in [-127, 127],
  *    step a power of two.  The product is computed exactly in integers:
  *    x is taken in fixed point, X = trunc(x * 2^ELM_X_FRAC_BITS) (exact for
- *    |x| >= 2^-5; x is clamped to +-ELM_X_LIMIT and a NaN counts as 0), and
+ *    |x| >= 2^-4; x is clamped to +-ELM_X_LIMIT and a NaN counts as 0), and
  *        z(n) = (float)(sum_k q(n, k) X(k)) * step * 2^-ELM_X_FRAC_BITS,
  *    one rounding per unit.  Integer sums do not depend on their order, so
  *    every implementation below (portable C, AVX2, AVX-512 VNNI) and the
@@ -25,8 +25,8 @@
 #include "simd.h"
 
 #define ELM_BLOCK          16        /* hidden units per block (one AVX-512 vector) */
-#define ELM_X_FRAC_BITS    28        /* fixed-point inputs of the int8 form */
-#define ELM_X_LIMIT        3.99999976f   /* 4 - 2^-22: |X| < 2^30 (AVX2 limbs fit int16) */
+#define ELM_X_FRAC_BITS    27        /* fixed-point inputs of the int8 form */
+#define ELM_X_LIMIT        3.99999952f   /* 4 - 2^-21: |X| < 2^29 (the 16-bit limbs fit) */
 
 /* int8 form: z[0..npad) for a window of taps * 4 inputs (newest tap first).
  * qsum[n] = sum_k q(n, k) (used by the AVX-512 kernel).  An unavailable kernel
@@ -36,12 +36,19 @@ void elm_forward_int8(hyq_kernel_t k, const int8_t *w, const int32_t *qsum, cons
 /* float form: z[0..npad). */
 void elm_forward_float(const float *w, const float *window, int taps, int npad, float *z);
 
-/* The x86-64 kernels (elm_forward_x86.c); same contract as elm_forward_int8.
+/* The portable kernel: 64-bit sums in C; on the Cortex-M4F, X = hi 2^15 + lo,
+ * |lo|, |hi| <= 2^14, and 16-bit halves multiplied two at a time (SMLAD).
+ * The x86-64 kernels (elm_forward_x86.c); same contract as elm_forward_int8.
  * HYQ_KERNEL_AVX2: X = hi 2^15 + lo in 16-bit limbs, VPMADDWD;
  * HYQ_KERNEL_AVX512: X + 2^31 in 8-bit limbs, VPDPBUSD (VNNI). */
 void elm_forward_int8_avx2(const int8_t *w, const float *window, int taps, int npad, float step, float *z);
 void elm_forward_int8_avx512(const int8_t *w, const int32_t *qsum, const float *window,
                              int taps, int npad, float step, float *z);
+
+/* The portable kernel of a Cortex-M with the DSP extension (SMLAD); on other
+ * machines the same arithmetic in C, for the test. */
+void elm_forward_int8_dsp16(const int8_t *w, const float *window, int taps, int npad, float step,
+                            float *z);
 
 /* x -> X of the int8 form (shared definition, see above). */
 static inline int32_t elm_x_fixed(float x)

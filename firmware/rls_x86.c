@@ -31,26 +31,68 @@ static inline __attribute__((always_inline)) __mmask16 tail_mask(int rem)
 }
 
 /* f[j] = h[j] + dot(U(:, j), h): lanes i mod 16, then the halving tree. */
+AVX512_TARGET static inline float column_dot(const float *col, const float *h, int j)
+{
+    __m512 acc = _mm512_setzero_ps();
+    int i = 0;
+    for (; i + 16 <= j; i += 16)
+        acc = _mm512_add_ps(acc, _mm512_mul_ps(_mm512_load_ps(col + i), _mm512_loadu_ps(h + i)));
+    if (i < j) {                                /* the padded tail: a whole vector, masked product */
+        const __mmask16 m = tail_mask(j - i);
+        acc = _mm512_mask_add_ps(acc, m, acc, _mm512_mul_ps(_mm512_load_ps(col + i), _mm512_maskz_loadu_ps(m, h + i)));
+    }
+    const __m256 s8 = _mm256_add_ps(_mm512_castps512_ps256(acc),
+                                    _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(acc), 1)));
+    const __m128 s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
+    const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));
+    return _mm_cvtss_f32(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)));
+}
+
+/* Sixteen columns j0 .. j0 + 15 (j0 a multiple of 16): they share their full
+ * row chunks (j0 / 16 of them) and column j0 + c has a tail of c rows.  The
+ * sixteen halving trees run side by side: each level adds the same lane
+ * pairs as the per-column tree, two, four, eight, then sixteen columns per
+ * vector (the classic transposing reduction). */
+AVX512_TARGET static void sixteen_dots(const float *u, const float *h, int j0, float *f)
+{
+    __m512 a[16];
+    const float *col[16];
+    for (int c = 0; c < 16; c++) {
+        a[c] = _mm512_setzero_ps();
+        col[c] = u + col_start(j0 + c);
+    }
+    for (int i = 0; i < j0; i += 16) {
+        const __m512 hv = _mm512_loadu_ps(h + i);
+        for (int c = 0; c < 16; c++)
+            a[c] = _mm512_add_ps(a[c], _mm512_mul_ps(_mm512_load_ps(col[c] + i), hv));
+    }
+    const __m512 ht = _mm512_loadu_ps(h + j0);
+    for (int c = 1; c < 16; c++)
+        a[c] = _mm512_mask_add_ps(a[c], tail_mask(c), a[c], _mm512_mul_ps(_mm512_load_ps(col[c] + j0), ht));
+    __m512 b[8], q[4], d[2];
+    for (int p = 0; p < 8; p++)         /* lane l + lane l + 8: columns 2p, 2p + 1 */
+        b[p] = _mm512_add_ps(_mm512_shuffle_f32x4(a[2 * p], a[2 * p + 1], 0x44),
+                             _mm512_shuffle_f32x4(a[2 * p], a[2 * p + 1], 0xee));
+    for (int p = 0; p < 4; p++)         /* + 4: columns 4p .. 4p + 3, one per 128-bit quarter */
+        q[p] = _mm512_add_ps(_mm512_shuffle_f32x4(b[2 * p], b[2 * p + 1], 0x88),
+                             _mm512_shuffle_f32x4(b[2 * p], b[2 * p + 1], 0xdd));
+    for (int p = 0; p < 2; p++)         /* + 2 */
+        d[p] = _mm512_add_ps(_mm512_shuffle_ps(q[2 * p], q[2 * p + 1], _MM_SHUFFLE(1, 0, 1, 0)),
+                             _mm512_shuffle_ps(q[2 * p], q[2 * p + 1], _MM_SHUFFLE(3, 2, 3, 2)));
+    /* + 1: lane 4k + m holds column 4m + k */
+    const __m512 e = _mm512_add_ps(_mm512_shuffle_ps(d[0], d[1], _MM_SHUFFLE(2, 0, 2, 0)),
+                                   _mm512_shuffle_ps(d[0], d[1], _MM_SHUFFLE(3, 1, 3, 1)));
+    const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+    _mm512_storeu_ps(f + j0, _mm512_add_ps(_mm512_loadu_ps(h + j0), _mm512_permutexvar_ps(order, e)));
+}
+
 AVX512_TARGET void rls_pass1_avx512(const float *u, const float *h, int n, float *f)
 {
-    for (int j = 0; j < n; j++) {
-        const float *col = u + col_start(j);
-        __m512 acc = _mm512_setzero_ps();
-        int i = 0;
-        for (; i + 16 <= j; i += 16)
-            acc = _mm512_add_ps(acc, _mm512_mul_ps(_mm512_loadu_ps(col + i), _mm512_loadu_ps(h + i)));
-        if (i < j) {                            /* the padded tail: a whole vector, masked product */
-            const __mmask16 m = tail_mask(j - i);
-            acc = _mm512_mask_add_ps(acc, m, acc,
-                                     _mm512_mul_ps(_mm512_load_ps(col + i), _mm512_maskz_loadu_ps(m, h + i)));
-        }
-        const __m256 s8 = _mm256_add_ps(_mm512_castps512_ps256(acc),
-                                        _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(acc), 1)));
-        const __m128 s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
-        const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));
-        const __m128 s1 = _mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1));
-        f[j] = h[j] + _mm_cvtss_f32(s1);
-    }
+    int j = 0;
+    for (; j + 16 <= n; j += 16)
+        sixteen_dots(u, h, j, f);
+    for (; j < n; j++)
+        f[j] = h[j] + column_dot(u + col_start(j), h, j);
 }
 
 /* Pass 3 with b in registers: rows in groups of 5 chunks of 16 (80 rows),

@@ -8,6 +8,13 @@
 #include "controller.h"
 
 #define MEMBER_SIZE(type, member) sizeof(((type *)0)->member)
+
+/* The controller state fits an STM32F405's 64 KiB core-coupled RAM at the
+ * paper's N = M = 80 (the shipped int8 form of W_in; docs/embedded.md). */
+#define CCM_BYTES 65536
+#if !defined(ELM_W_IN_FLOAT) && ELM_MAX_HIDDEN == 80 && ELM_MAX_TAPS == 80
+_Static_assert(sizeof(hyq_ctrl_t) <= CCM_BYTES, "hyq_ctrl_t no longer fits the 64 KiB CCM");
+#endif
 #define SIZE(name, bytes) __attribute__((used)) const unsigned char hyq_mem_##name[bytes] = { 0 };
 
 SIZE(ctrl_total, sizeof(hyq_ctrl_t))
@@ -20,6 +27,9 @@ SIZE(ctrl_nrmse_win, MEMBER_SIZE(hyq_ctrl_t, nrmse_win))
 SIZE(ctrl_tel, MEMBER_SIZE(hyq_ctrl_t, tel))
 SIZE(elm_total, sizeof(elm_t))
 SIZE(elm_w_in, MEMBER_SIZE(elm_t, w_in))
+#ifndef ELM_W_IN_FLOAT
+SIZE(elm_w_in_qsum, MEMBER_SIZE(elm_t, w_in_qsum))
+#endif
 SIZE(elm_b_hidden, MEMBER_SIZE(elm_t, b_hidden))
 SIZE(elm_h, MEMBER_SIZE(elm_t, h))
 SIZE(elm_buffer, MEMBER_SIZE(elm_t, buffer))

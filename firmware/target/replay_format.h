@@ -41,7 +41,7 @@ typedef struct {
     uint32_t magic, n_ticks;
     uint32_t ctrl_state_bytes;           /* sizeof(hyq_ctrl_t) on the writer */
     uint32_t counts_insns;               /* 1: insns[] below is meaningful */
-    uint32_t fast_tanh;                  /* 1: built with HYQ_FAST_TANH */
+    uint32_t fast_tanh;                  /* 1: fast_tanh.h (0: built with ELM_LIBM_TANH) */
     uint32_t reserved[3];
 } replay_out_header_t;
 

@@ -16,10 +16,10 @@
 #include "semihost.h"
 #include "startup_m4.h"
 
-#ifdef HYQ_FAST_TANH
-#define FAST_TANH_FLAG 1u
-#else
+#ifdef ELM_LIBM_TANH
 #define FAST_TANH_FLAG 0u
+#else
+#define FAST_TANH_FLAG 1u       /* the firmware's own tanh (fast_tanh.h) */
 #endif
 
 typedef struct {

@@ -24,8 +24,8 @@ $(ARM_DIR)/heap_probe_control.o: test/arm/heap_probe.c $(BUILD)/.arm-deps-ok
 ARM_TEST_DEFS := -DARM_DIR='"$(ARM_DIR)"' -DARM_QEMU='"$(ARM_QEMU)"' \
                  -DARM_LINK='"$(ARM_CC) $(ARM_LDFLAGS)"' -DARM_LIBS='"$(ARM_LIBS)"'
 $(ARM_DIR)/test_arm_replay: test/arm/test_arm_replay.c firmware/arm.mk \
-                            $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf \
-                            $(ARM_DIR)/std/hyq_replay_host $(ARM_DIR)/fast/hyq_replay_host \
+                            $(patsubst %,$(ARM_DIR)/%/hyq_replay.elf,std libm wfloat) \
+                            $(patsubst %,$(ARM_DIR)/%/hyq_replay_host,std libm wfloat) \
                             $(ARM_DIR)/trial_seq.bin $(ARM_DIR)/heap_probe.o $(ARM_DIR)/heap_probe_control.o
 	$(CC) $(HOST_CFLAGS) $(FW_INC) -Ifirmware/target $(ARM_TEST_DEFS) $(DEPFLAGS) $< -o $@ -lcmocka -lm
 ARM_TESTS := $(ARM_DIR)/test_arm_replay

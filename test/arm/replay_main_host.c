@@ -10,10 +10,10 @@
 
 #include "replay_core.h"
 
-#ifdef HYQ_FAST_TANH
-#define FAST_TANH_FLAG 1u
-#else
+#ifdef ELM_LIBM_TANH
 #define FAST_TANH_FLAG 0u
+#else
+#define FAST_TANH_FLAG 1u       /* the firmware's own tanh (fast_tanh.h) */
 #endif
 
 static hyq_ctrl_t g_ctrl;   /* large: static storage, as on the target */

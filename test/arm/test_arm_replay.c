@@ -31,8 +31,9 @@
 #define TOL_Q_DES  1e-5   /* rad: joint references (measured 7e-7) */
 #define TOL_TAU    0.1    /* N m: torque command (measured 0.021) */
 #define TOL_NRMSE  1e-5   /* (measured 2e-7) */
-/* HYQ_FAST_TANH against libm tanhf, both on the target: the approximation's
- * 1.3e-7 error moves the network output by about as much as libm vs libm. */
+/* The firmware's fast tanh against newlib's tanhf, both on the target: the
+ * approximation's 1.3e-7 error moves the network output by about as much as
+ * libm vs libm. */
 #define TOL_FAST_Y_PRED 1e-4   /* (measured 1.05e-5) */
 
 #define SEQ ARM_DIR "/trial_seq.bin"
@@ -187,7 +188,7 @@ static void check_variant(const char *variant, int target, double tol_y)
     out_file_t host, arm;
     load(host_path, &host, 1);
     load(arm_path, &arm, 1);
-    assert_int_equal(arm.h.fast_tanh, strcmp(variant, "fast") == 0);
+    assert_int_equal(arm.h.fast_tanh, strcmp(variant, "libm") != 0);
     assert_target_run_sane(&arm);
     const diffs_t d = compare(&arm, &host);
     assert_within_tolerance(what, &d, tol_y);
@@ -207,10 +208,17 @@ static void test_arm_target_mode_matches_host(void **state)
     check_variant("std", 1, TOL_Y_PRED);
 }
 
-static void test_arm_fast_tanh_matches_host_fast_tanh(void **state)
+/* The build options: libm's tanhf, and W_in in float32. */
+static void test_arm_libm_tanh_matches_host_libm_tanh(void **state)
 {
     (void)state;
-    check_variant("fast", 0, TOL_Y_PRED);
+    check_variant("libm", 0, TOL_Y_PRED);
+}
+
+static void test_arm_float_w_in_matches_host_float_w_in(void **state)
+{
+    (void)state;
+    check_variant("wfloat", 0, TOL_Y_PRED);
 }
 
 /* What the approximation costs in accuracy, controller-wide. */
@@ -218,10 +226,10 @@ static void test_fast_tanh_close_to_libm_tanh(void **state)
 {
     (void)state;
     out_file_t std_run, fast_run;
+    run_qemu("libm", OUT "arm_libm_trial2.bin", 0);
     run_qemu("std", OUT "arm_std_trial2.bin", 0);
-    run_qemu("fast", OUT "arm_fast_trial2.bin", 0);
-    load(OUT "arm_std_trial2.bin", &std_run, 1);
-    load(OUT "arm_fast_trial2.bin", &fast_run, 1);
+    load(OUT "arm_libm_trial2.bin", &std_run, 1);
+    load(OUT "arm_std_trial2.bin", &fast_run, 1);
     const diffs_t d = compare(&fast_run, &std_run);
     printf("arm fast tanh vs libm tanhf: max |diff| tau %.3g N m, y_pred %.3g\n", d.tau, d.y_pred);
     assert_true(d.y_pred <= TOL_FAST_Y_PRED);
@@ -253,7 +261,8 @@ int main(void)
         cmocka_unit_test(test_host_replay_reproduces_live_run),
         cmocka_unit_test(test_arm_trial_matches_host),
         cmocka_unit_test(test_arm_target_mode_matches_host),
-        cmocka_unit_test(test_arm_fast_tanh_matches_host_fast_tanh),
+        cmocka_unit_test(test_arm_libm_tanh_matches_host_libm_tanh),
+        cmocka_unit_test(test_arm_float_w_in_matches_host_float_w_in),
         cmocka_unit_test(test_fast_tanh_close_to_libm_tanh),
         cmocka_unit_test(test_heap_use_fails_to_link),
     };

@@ -75,16 +75,16 @@ BENCH_TARGETS += bench-can
 # kind (test/bench/arm/cycle_model.py).
 ARM_QEMU_RUN = timeout 600 $(ARM_QEMU) -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
 ARM_CYCLE_TICKS := 12
-bench-arm: $(ARM_DIR)/std/hyq_replay.elf $(ARM_DIR)/fast/hyq_replay.elf $(ARM_DIR)/fma/hyq_replay.elf \
+bench-arm: $(patsubst %,$(ARM_DIR)/%/hyq_replay.elf,$(ARM_VARIANTS)) \
            $(ARM_DIR)/trial_seq.bin $(VENV)/.ok
 	@mkdir -p $(BUILD)/bench $(ARM_DIR)/bench
-	@set -e; for v in std fast fma; do for m in trial target; do \
+	@set -e; for v in $(ARM_VARIANTS); do for m in trial target; do \
 	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=hyq_replay,arg=$(ARM_DIR)/trial_seq.bin,arg=$(ARM_DIR)/bench/$$v-$$m.bin$$( [ $$m = target ] && echo ,arg=target ) \
 	      -kernel $(ARM_DIR)/$$v/hyq_replay.elf 2>/dev/null; done; done
 	@set -e; b=$(ARM_DIR)/bench; \
 	python3 test/bench/arm/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-train.bin train $(ARM_CYCLE_TICKS); \
 	python3 test/bench/arm/short_seq.py $(ARM_DIR)/trial_seq.bin $$b/seq-predict.bin predict $(ARM_CYCLE_TICKS); \
-	for v in std fast fma; do for k in train predict target; do \
+	for v in $(ARM_VARIANTS); do for k in train predict target; do \
 	    seq=$$b/seq-$$k.bin; extra=""; skip=1; [ $$k = train ] || skip=41; \
 	    [ $$k = target ] && seq=$$b/seq-predict.bin && extra=,arg=target; \
 	    $(ARM_QEMU_RUN) -d in_asm,exec,nochain -D $$b/trace.log \

@@ -77,6 +77,9 @@ static void test_kernels_agree_bit_for_bit(void **state)
                 const float r = reference_z(&net, n);
                 assert_memory_equal(&want[n], &r, sizeof r);
             }
+            memset(got, 0xff, sizeof got);
+            elm_forward_int8_dsp16(net.w_in, window, c.taps, net.hidden_pad, net.w_in_step, got);
+            assert_memory_equal(got, want, sizeof(float) * (size_t)net.hidden_pad);
             for (int k = 1; k < HYQ_KERNEL_COUNT; k++) {
                 if (!hyq_kernel_available((hyq_kernel_t)k))
                     continue;
@@ -88,6 +91,7 @@ static void test_kernels_agree_bit_for_bit(void **state)
             }
         }
     }
+    printf("kernel %-12s same bits as portable (the Cortex-M4F's, in C here)\n", "dsp16");
     for (int k = 0; k < HYQ_KERNEL_COUNT; k++)
         printf("kernel %-12s %s\n", hyq_kernel_name((hyq_kernel_t)k),
                k == 0 ? "reference" : ran[k] ? "same bits as portable" : "not available on this CPU");

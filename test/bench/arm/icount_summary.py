@@ -51,7 +51,7 @@ def main():
     out = {"source": "qemu-system-arm -M mps2-an386 -icount shift=0, SysTick-based counter",
            "tick_budget_cycles_168mhz": int(F_CPU * TICK_S)}
     variants = {}
-    for name in ("std", "fast", "fma"):
+    for name in ("std", "libm", "wfloat", "fma"):
         trial, target = os.path.join(d, f"{name}-trial.bin"), os.path.join(d, f"{name}-target.bin")
         if not os.path.exists(trial):
             continue

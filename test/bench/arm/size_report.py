@@ -12,6 +12,7 @@ import subprocess
 
 FLASH_BUDGET = 1024 * 1024      # STM32F4-class part: 1 MiB flash ...
 RAM_BUDGET = 192 * 1024         # ... and 192 KiB RAM
+CCM_BYTES = 64 * 1024           # an STM32F405's core-coupled RAM, where hyq_ctrl_t lives
 FLASH_SECTIONS = (".text", ".ARM.exidx", ".data")    # .data's initial values live in flash
 RAM_SECTIONS = (".data", ".bss", ".stack")
 
@@ -41,13 +42,19 @@ def main():
     ap.add_argument("--size", required=True)
     ap.add_argument("--nm", required=True)
     ap.add_argument("--cc", default="arm-none-eabi-gcc")
-    ap.add_argument("--layout", required=True)
+    ap.add_argument("--layout", required=True, help="mem_layout.o of the shipped build (int8 W_in)")
+    ap.add_argument("--layout-wfloat", help="mem_layout.o built with -DELM_W_IN_FLOAT")
     ap.add_argument("--image", action="append", required=True, help="NAME=ELF")
     ap.add_argument("--flags", default="")
     a = ap.parse_args()
 
     parts = layout(a.nm, a.layout)
     n, m, pad = parts.pop("param_max_hidden_N"), parts.pop("param_max_taps_M"), parts.pop("param_hidden_pad")
+    parts_float = None
+    if a.layout_wfloat:
+        parts_float = layout(a.nm, a.layout_wfloat)
+        for k in ("param_max_hidden_N", "param_max_taps_M", "param_hidden_pad"):
+            parts_float.pop(k)
     cc = subprocess.run([a.cc, "--version"], check=True, capture_output=True, text=True).stdout.splitlines()[0]
     report = {
         "target": "Cortex-M4F (-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard), newlib-nano, no heap",
@@ -57,9 +64,12 @@ def main():
         "budget": {"flash_bytes": FLASH_BUDGET, "ram_bytes": RAM_BUDGET},
         "images": {},
         "ram_parts_bytes": parts,
+        "ram_parts_bytes_w_in_float": parts_float,
+        "ctrl_state_fits_ccm_64k": parts["ctrl_total"] <= CCM_BYTES,
         "ram_parts_formula_bytes": {
-            "elm_w_in": "4 * (4 M) * ceil(N / 16) * 16",
-            "rls_u": "4 * N (N - 1) / 2   (unit upper triangle of P = U D U^T)",
+            "elm_w_in": "int8: 1 * (4 M) * ceil(N / 16) * 16; float32 option: 4 * (4 M) * ceil(N / 16) * 16",
+            "elm_w_in_qsum": "int8 only: 4 * ceil(N / 16) * 16   (per-unit sums of the integers)",
+            "rls_u": "4 * N (N - 1) / 2   (unit upper triangle of P = U D U^T, packed by columns)",
             "rls_d": "4 * N",
             "rls_w": "4 * 16 N   (readout, 16 outputs)",
             "rls_gain": "4 * N",
