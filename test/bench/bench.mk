@@ -4,6 +4,7 @@
 ## Benchmarks (timing lives here, never in a test's pass/fail; measured on the shared machine)
 ##   make bench         every bench-* below; merged into build/bench.json      ~4-5 min
 ##   make bench-ctrl    one controller tick on the host                        ~5 s
+##   make bench-ctrl-icount  instructions per tick kind on the host (callgrind)
 ##   make bench-trial   a 180 s target trot, a full trial, the campaign's throughput  ~1 min
 ##   make bench-sim     the simulator alone (180 s of standing)                ~15 s
 ##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
@@ -14,11 +15,18 @@ $(BUILD)/bench_bin/bench_ctrl: test/bench/bench_ctrl.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) $(FW_INC) $(DEPFLAGS) $< -o $@ $(BUILD)/libhyqfw.a -lm
 
-.PHONY: bench-ctrl bench-trial
+.PHONY: bench-ctrl bench-ctrl-icount bench-trial
+# Wall time of the tick kinds, interleaved in one process, and the cost
+# against the network's size (test/bench/bench_ctrl.c).
 bench-ctrl: $(BUILD)/bench_bin/bench_ctrl
 	@mkdir -p $(BUILD)/bench
 	$< > $(BUILD)/bench/ctrl.json
 	@cat $(BUILD)/bench/ctrl.json
+# Instructions per tick kind (callgrind; repeatable on a loaded machine).
+bench-ctrl-icount: $(BUILD)/bench_bin/bench_ctrl
+	@mkdir -p $(BUILD)/bench
+	python3 test/bench/ctrl_icount.py $< > $(BUILD)/bench/ctrl_icount.json
+	@cat $(BUILD)/bench/ctrl_icount.json
 
 # A 180 s target trot and a full 180 s trial, as a user runs them, and the
 # campaign's throughput (4 full trials on 2 workers).
@@ -30,7 +38,7 @@ bench-trial: hyq_ctrl $(VENV)/.ok
 	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-2 --jobs=2 --no-plots --out=$(BUILD)/bench/campaign > /dev/null
 	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign > $(BUILD)/bench/trial.json
 	@cat $(BUILD)/bench/trial.json
-BENCH_TARGETS := bench-ctrl bench-trial
+BENCH_TARGETS := bench-ctrl bench-ctrl-icount bench-trial
 
 # ---- the simulator alone: 180 s of PD standing
 $(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a

@@ -33,7 +33,7 @@ double median_ns(F &&f)
     return t[REPS / 2];
 }
 
-elm_t fw;           // ~125 kB: static, not on the stack
+elm_t fw;           // large (the host maxima): static, not on the stack
 volatile float sink;
 }  // namespace
 

@@ -43,6 +43,8 @@ def trial(tmp_path, name, *args):
     (["--physics-dt=0.0015"], "--physics-dt"),
     (["--delay-ticks=1000"], "--delay-ticks"),
     (["--hidden=0"], "--hidden"),
+    (["--hidden=321"], "--hidden"),
+    (["--taps=161"], "--taps"),
     (["--hal=nosuch"], "nosuch"),
     (["--hal=ode:extra"], "ode"),
     (["--urdf=/nonexistent.urdf"], "urdf"),

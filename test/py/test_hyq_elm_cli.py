@@ -80,6 +80,14 @@ def test_options_change_the_network(trot_csv):
     assert run(["--train-until=30"], trot_csv).stdout == a.stdout   # deterministic
 
 
+def test_biggest_host_network_learns(trot_csv):
+    """The host build's maxima (firmware/elm.mk): N = 320 hidden units, M = 160 taps."""
+    r = run(["--train-until=30", "--hidden=320", "--taps=160"], trot_csv)
+    assert r.returncode == 0, r.stderr
+    nrmse = float(r.stderr.split("NRMSE")[1].split()[0])
+    assert nrmse < 0.05
+
+
 def test_help():
     r = run(["--help"])
     assert r.returncode == 0
@@ -91,7 +99,8 @@ def test_help():
     (["--train-until=x"], "--train-until"),
     (["--train-until=-1"], "--train-until"),
     (["--train-until=1", "--hidden=0"], "--hidden"),
-    (["--train-until=1", "--hidden=81"], "--hidden"),
+    (["--train-until=1", "--hidden=321"], "--hidden"),     # host maximum 320 (firmware/elm.mk)
+    (["--train-until=1", "--taps=161"], "--taps"),         # host maximum 160
     (["--train-until=1", "--hidden=3.5"], "--hidden"),
     (["--train-until=1", "--taps=abc"], "--taps"),
     (["--train-until=1", "--alpha=0"], "--alpha"),

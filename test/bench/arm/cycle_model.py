@@ -10,7 +10,8 @@ the ticks the SysTick counter measures.  Prints one JSON object:
 instructions (to check against the counter), modelled cycles, CPI per tick.
 
 Model (Cortex-M4 TRM, table "Cortex-M4 instruction set summary" and the FPU's):
-  ALU, MUL/MLA, IT, VADD/VSUB/VMUL/VABS/VNEG/VCMP/VCVT/VMOV   1
+  ALU, MUL/MLA, SMULL/SMLAL, IT, VADD/VSUB/VMUL/VABS/VNEG/VCMP/VCVT/VMOV   1
+  DSP extension: SMLAD/SMLSD/SMLABB.. (dual 16-bit MAC), SXTB16/UXTB16    1
   LDR/STR (any width), VLDR/VSTR                               2, 1 when it follows
                                                                another load/store (pipelined)
   LDRD/STRD                                                    3 (2 pipelined)
@@ -39,7 +40,9 @@ ONE = {"add", "adc", "sub", "sbc", "rsb", "mov", "mvn", "movw", "movt", "cmp", "
        "uadd8", "adr", "addw", "subw", "nop", "pld", "it", "itt", "ite", "ittt", "itte", "itet", "itee",
        "itttt", "ittte", "ittet", "ittee", "itett", "itete", "iteet", "iteee", "usat", "ssat",
        "vadd", "vsub", "vmul", "vnmul", "vabs", "vneg", "vcmp", "vcmpe", "vcvt", "vcvtr", "vmov", "vmrs",
-       "vmsr", "dsb", "isb", "dmb", "bkpt"}
+       "vmsr", "dsb", "isb", "dmb", "bkpt",
+       "smlad", "smladx", "smlsd", "smlabb", "smlabt", "smlatb", "smlatt", "smuad", "sxtb16", "uxtb16",
+       "sxtab16", "uxtab16"}
 LOADSTORE = {"ldr", "ldrb", "ldrh", "ldrsb", "ldrsh", "ldrex", "str", "strb", "strh", "strex", "vldr", "vstr"}
 DOUBLE_LS = {"ldrd", "strd"}
 MULTI = {"ldm", "ldmia", "ldmdb", "ldmfd", "stm", "stmia", "stmdb", "stmfd", "push", "pop", "vldmia", "vldmdb",
