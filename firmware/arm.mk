@@ -70,7 +70,7 @@ $(ARM_DIR)/$(1)/host_fw/%.o: firmware/%.c | $(FW_GEN_HDR)
 	@mkdir -p $$(dir $$@)
 	$(CC) $$(FW_CFLAGS) -Ifirmware/target $(ARM_VFLAGS_$(1)) $(DEPFLAGS) -c $$< -o $$@
 $(ARM_DIR)/$(1)/host_fw/elm.o $(ARM_DIR)/$(1)/host_fw/rls.o $(ARM_DIR)/$(1)/host_fw/elm_forward.o \
-$(ARM_DIR)/$(1)/host_fw/elm_forward_x86.o: FW_CFLAGS += -funroll-loops -fvect-cost-model=dynamic
+$(ARM_DIR)/$(1)/host_fw/elm_forward_x86.o: FW_CFLAGS += $(ELM_HOT_FLAGS)
 endef
 $(foreach v,$(ARM_VARIANTS),$(eval $(call ARM_VARIANT,$(v))))
 

@@ -28,7 +28,11 @@ FW_CFLAGS += -ffp-contract=off
 
 # -funroll-loops lets gcc keep the hidden layer's running sums and the RLS
 # column sweeps in registers instead of spilling them every input (at -O2 on
-# x86-64 the float hidden layer was ~2.8x faster).  Only these objects;
-# everything else stays at $(OPT).
+# x86-64 the float hidden layer was ~2.8x faster); gcc's dynamic vector cost
+# model (its -O2 default vectorises no loop that needs a remainder) is what
+# turns the activation's fast tanh into a vector loop.  clang (the sanitizer
+# build) vectorises those at -O2 anyway and has no such option.  Only these
+# objects; everything else stays at $(OPT).
+ELM_HOT_FLAGS = -funroll-loops $(if $(findstring clang,$(CC)),,-fvect-cost-model=dynamic)
 $(BUILD)/firmware/elm.o $(BUILD)/firmware/rls.o $(BUILD)/firmware/elm_forward.o \
-$(BUILD)/firmware/elm_forward_x86.o: FW_CFLAGS += -funroll-loops -fvect-cost-model=dynamic
+$(BUILD)/firmware/elm_forward_x86.o: FW_CFLAGS += $(ELM_HOT_FLAGS)

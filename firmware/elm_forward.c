@@ -158,8 +158,8 @@ static inline void float_blocks(const float *w, const float *window, int fan_in,
             z[b * ELM_BLOCK + j] = acc[b][j];
 }
 
-HYQ_SIMD_CLONES
-void elm_forward_float(const float *w, const float *window, int taps, int npad, float *z)
+HYQ_SIMD_CLONES   /* static, called through elm_forward_float: see rls.c on clang's ifunc names */
+static void forward_float_cloned(const float *w, const float *window, int taps, int npad, float *z)
 {
     const int fan_in = 4 * taps, blocks = npad / ELM_BLOCK;
     for (int b0 = 0; b0 < blocks; b0 += FLOAT_BLOCKS) {
@@ -176,4 +176,9 @@ void elm_forward_float(const float *w, const float *window, int taps, int npad, 
         default: float_blocks(wb, window, fan_in, 1, zb); break;
         }
     }
+}
+
+void elm_forward_float(const float *w, const float *window, int taps, int npad, float *z)
+{
+    forward_float_cloned(w, window, taps, npad, z);
 }

@@ -80,13 +80,21 @@ static inline void predict_all(const rls_t *restrict r, const float *restrict h,
     }
 }
 
+/* The cloned functions are static and the API calls them: clang 14 names an
+ * external target_clones function's ifunc "f.ifunc", which other objects
+ * cannot find. */
 HYQ_SIMD_CLONES
-void rls_predict(const rls_t *r, const float *h, float *y)
+static void predict_cloned(const rls_t *r, const float *h, float *y)
 {
     float acc[RLS_MAX_OUT];
     predict_all(r, h, acc);
     for (int o = 0; o < r->outputs; o++)
         y[o] = acc[o];
+}
+
+void rls_predict(const rls_t *r, const float *h, float *y)
+{
+    predict_cloned(r, h, y);
 }
 
 /* sum a[i] b[i]: element i goes into partial sum i mod RLS_LANES (breaks
@@ -162,7 +170,7 @@ static inline void column_update2(float *restrict u0, float *restrict u1, float 
 }
 
 HYQ_SIMD_CLONES
-float rls_update(rls_t *r, const float *h, const float *y)
+static float update_cloned(rls_t *r, const float *h, const float *y)
 {
     const int n = r->n;
     if (!vec_all_finite(h, n) || !vec_all_finite(y, r->outputs))
@@ -238,6 +246,11 @@ float rls_update(rls_t *r, const float *h, const float *y)
     }
     r->updates++;
     return a;
+}
+
+float rls_update(rls_t *r, const float *h, const float *y)
+{
+    return update_cloned(r, h, y);
 }
 
 void rls_get_p(const rls_t *r, float *p)
