@@ -102,6 +102,18 @@ include test/py/py.mk                 # test-py: pytest
 include tools/hil.mk                  # hil: two processes over a real vcan
 include test/bench/bench.mk           # bench-*: every benchmark (BENCH_TARGETS)
 
+# Objects are rebuilt when the compiler flags change: -MMD tracks headers, not
+# flags, so a pull that changes a compile-time maximum (ELM_MAX_HIDDEN) would
+# otherwise link objects of two sizes (seen: a segfault in test_elm_fifo).
+FLAGS_NOW := $(CC) $(CXX) | $(FW_CFLAGS) | $(HOST_CFLAGS) | $(CXXFLAGS) | $(ARM_CFLAGS)
+ifneq ($(FLAGS_NOW),$(file < $(BUILD)/.flags))
+ifneq ($(wildcard $(BUILD)/.flags),)
+$(info build: the compiler flags changed since the last build: rebuilding the objects)
+endif
+$(shell find $(BUILD) -path $(BUILD)/san -prune -o \( -name '*.o' -o -name '*.a' \) -print 2>/dev/null | xargs -r rm -f; mkdir -p $(BUILD))
+$(file > $(BUILD)/.flags,$(FLAGS_NOW))
+endif
+
 PROGRAMS := hyq_ctrl hyq_sim hyq_elm
 programs: $(PROGRAMS)
 # deps and venv first: the build uses what they install.  Inside make test's
