@@ -20,7 +20,8 @@
     X(BUS_OFF,         7, "CAN controller bus-off")                                    \
     X(FRAME_ERRORS,    8, "too many rejected frames (CRC, counter, length)")          \
     X(SIM_LOST,        9, "the simulator process stopped answering")                   \
-    X(DEADLINE_OVERRUN,10, "a control tick overran its deadline")
+    X(DEADLINE_OVERRUN,10, "a control tick overran its deadline")                      \
+    X(FRAME_FLOOD,     11, "rejected frames (stale, replayed, forged) outnumber a message's genuine ones")
 
 typedef enum {
 #define HYQ_FAULT_ENUM(name, num, text) HYQ_FAULT_##name = num,

@@ -74,9 +74,13 @@ typedef struct {
     can_vbus_t *vbus;
     can_transport_t peer;
     can_sim_nodes_t nodes;
-    /* what the nodes report */
-    uint8_t node_state[HYQ_CAN_NUM_NODES], node_fault[HYQ_CAN_NUM_NODES], node_rejected[HYQ_CAN_NUM_NODES];
-    uint32_t heartbeats;
+    /* what the nodes report; their receive counters unwrapped from the
+     * heartbeats' 28-bit StatCount */
+    uint8_t node_state[HYQ_CAN_NUM_NODES], node_fault[HYQ_CAN_NUM_NODES];
+    uint64_t node_stats[HYQ_CAN_NUM_NODES][HYQ_CAN_NUM_STAT_KINDS];
+    uint32_t node_stat_wire[HYQ_CAN_NUM_NODES][HYQ_CAN_NUM_STAT_KINDS];
+    uint32_t node_stat_seen[HYQ_CAN_NUM_NODES];   /* bit per kind: reported at least once */
+    uint32_t heartbeats, ctrl_heartbeats;
     /* lock-step round trip SYNC sent -> last sensor frame received (kernel time stamps) */
     uint64_t rtt_n, rtt_sum_us, rtt_max_us;
     uint64_t timeouts;            /* ticks that ended at their deadline with frames missing */
@@ -215,16 +219,42 @@ static void nodes_pump(void *user)
 
 static void on_heartbeat(hal_bus_t *b, int idx, const hyq_can_frame_t *f)
 {
-    uint8_t st, fault, rej;
-    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &rej);
+    uint8_t st, fault, kind;
+    uint32_t count;
+    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &kind, &count);
     if (node > 0 && node < (int)HYQ_CAN_NUM_NODES) {
         b->node_state[node] = st;
         b->node_fault[node] = fault;
-        b->node_rejected[node] = rej;
         b->heartbeats++;
+        if (kind < HYQ_CAN_NUM_STAT_KINDS) { /* counters only grow: the difference mod 2^28 */
+            const uint32_t prev = (b->node_stat_seen[node] >> kind) & 1u ? b->node_stat_wire[node][kind] : 0u;
+            b->node_stats[node][kind] += (uint32_t)((count - prev) % HYQ_CAN_STAT_COUNT_MOD);
+            b->node_stat_wire[node][kind] = count;
+            b->node_stat_seen[node] |= 1u << kind;
+        }
         if (fault != HYQ_FAULT_NONE)
-            bus_fault(b, fault); /* e.g. the valve watchdog's CMD_TIMEOUT */
+            bus_fault(b, fault); /* e.g. the valve watchdog's CMD_TIMEOUT, the nodes' FRAME_FLOOD */
     }
+}
+
+/* A receive counter of the nodes: the largest any node reported (in the
+ * simulator one receiver plays all six, so they agree). */
+static uint64_t nodes_stat(const hal_bus_t *b, unsigned kind)
+{
+    uint64_t v = 0;
+    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
+        v = b->node_stats[n][kind] > v ? b->node_stats[n][kind] : v;
+    return v;
+}
+
+static uint64_t nodes_rejected(const hal_bus_t *b)
+{
+    hyq_can_rx_stats_t s;
+    memset(&s, 0, sizeof(s));
+#define NODE_STAT(value, NAME, field) s.field = nodes_stat(b, value);
+    HYQ_CAN_STAT_KINDS(NODE_STAT)
+#undef NODE_STAT
+    return hyq_can_rejected(&s);
 }
 
 /* ARM, then wait until every node reports ARMED (re-sending ARM meanwhile). */
@@ -248,7 +278,7 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
         }
         if (now >= next_arm) {
             hyq_can_frame_t f;
-            hyq_can_make_arm(&b->ep, HYQ_ARM_ARM, &f);
+            hyq_can_make_arm(&b->ep, HYQ_ARM_ARM, b->tick, &f);
             int rc = bus_send(b, &f);
             if (rc != 0) {
                 snprintf(h->error, sizeof(h->error), "send ARM: %s", strerror(-rc));
@@ -452,17 +482,20 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
     hyq_can_make_sync(&b->ep, b->tick, &f);
     const uint64_t t_sync = wall_us();
     int rc = bus_send(b, &f);
-    if (rc == 0 && b->tick % HYQ_CAN_HEARTBEAT_TICKS == 0) {
-        const uint8_t state = HYQ_NODE_ARMED;
-        hyq_can_make_heartbeat(&b->ep, HYQ_CAN_NODE_CTRL, state, HYQ_FAULT_NONE, hyq_can_rejected(&b->ep.stats), &f);
+    if (rc == 0 && b->tick % HYQ_CAN_HEARTBEAT_TICKS == 0) { /* with the next of our receive counters */
+        const unsigned kind = b->ctrl_heartbeats++ % HYQ_CAN_NUM_STAT_KINDS;
+        hyq_can_make_heartbeat(&b->ep, HYQ_CAN_NODE_CTRL, HYQ_NODE_ARMED, b->ep.flood ? HYQ_FAULT_FRAME_FLOOD : HYQ_FAULT_NONE,
+                               kind, hyq_can_stat(&b->ep.stats, kind), &f);
         rc = bus_send(b, &f);
     }
     if (rc != 0) {
         snprintf(h->error, sizeof(h->error), "send SYNC: %s", strerror(-rc));
         return rc;
     }
-    /* mask: sensor frames accepted; seen: sensor frames that arrived rejected
-     * (or were dropped on arrival) -- nothing more will come for those */
+    /* mask: sensor frames accepted; seen: sensor frames of this tick that
+     * arrived rejected (or were dropped on arrival) -- nothing more will come
+     * for those.  A rejected frame of another tick (stale, replayed) does not
+     * end the wait for the genuine one. */
     uint32_t mask = 0, seen = 0;
     int any = 0;
     uint64_t last_ts = 0;
@@ -498,7 +531,8 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         }
         const int idx = hyq_can_accept(&b->ep, &f);
         if (idx < 0) {
-            seen |= sensor_slot(&f);
+            if (hyq_can_names_current_tick(&b->ep, &f))
+                seen |= sensor_slot(&f);
             continue;
         }
         const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
@@ -509,8 +543,28 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             on_heartbeat(b, idx, &f);
         }
     }
+    /* What has already arrived is read without waiting: the genuine frame of
+     * a slot may come after a rejected one that named this tick. */
+    while (mask != HYQ_CAN_SENSOR_ALL) {
+        uint64_t ts = 0;
+        const int r = bus_recv(b, &f, &ts);
+        if (r <= 0)
+            break;
+        const int idx = r == 1 ? hyq_can_accept(&b->ep, &f) : -1;
+        if (idx < 0)
+            continue;
+        const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
+        if (bit) {
+            mask |= bit;
+            last_ts = ts;
+        } else {
+            on_heartbeat(b, idx, &f);
+        }
+    }
     if (b->ep.stats.counter_errors > 0)
         bus_fault(b, HYQ_FAULT_FRAME_ERRORS); /* a message's wrong-counter bucket overflowed */
+    if (b->ep.flood)
+        bus_fault(b, HYQ_FAULT_FRAME_FLOOD);  /* rejected frames outnumbered a message's genuine ones */
     if (!any) {
         b->ticks_silent++;
         if (++b->silent_ticks >= BUS_LOST_TICKS) {
@@ -555,19 +609,14 @@ static int bus_write_command(hal_t *h, const hyq_command_t *cmd)
     return 0;
 }
 
-/* The nodes' own count of rejected frames, from their last heartbeats (the largest). */
-static unsigned nodes_rejected_max(const hal_bus_t *b)
-{
-    unsigned m = 0;
-    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
-        m = b->node_rejected[n] > m ? b->node_rejected[n] : m;
-    return m;
-}
-
 static void write_stats(const hal_bus_t *b)
 {
-    const unsigned nodes_rej = nodes_rejected_max(b);
-    char line[2048];
+    hyq_can_rx_stats_t nodes; /* the nodes' own counts, from their heartbeats */
+    memset(&nodes, 0, sizeof(nodes));
+#define NODE_STAT(value, NAME, field) nodes.field = nodes_stat(b, value);
+    HYQ_CAN_STAT_KINDS(NODE_STAT)
+#undef NODE_STAT
+    char line[2400];
     json_out_t j;
     json_init_line(&j, line, sizeof(line));
     json_begin_object(&j, NULL);
@@ -578,8 +627,11 @@ static void write_stats(const hal_bus_t *b)
     json_int(&j, "ticks_degraded", (long long)b->ticks_degraded);
     json_int(&j, "ticks_silent", (long long)b->ticks_silent);
     json_int(&j, "bus_off_count", (long long)b->tr.health.bus_off_count);
-    json_int(&j, "nodes_rejected_max", nodes_rej);
+    json_bool(&j, "frame_flood", b->ep.flood);
     json_int(&j, "heartbeats", b->heartbeats);
+    json_begin_object(&j, "nodes");
+    can_stats_rx_json(&j, &nodes);
+    json_end_object(&j);
     json_number(&j, "rtt_mean_us", b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0);
     json_int(&j, "rtt_max_us", (long long)b->rtt_max_us);
     json_begin_object(&j, "injected");
@@ -603,6 +655,22 @@ static void write_stats(const hal_bus_t *b)
         fprintf(stderr, "hal %s: %s\n", b->iface, line);
 }
 
+/* After SHUTDOWN every node answers with all its receive counters: read them
+ * (over can:IFACE waiting up to timeout=MS), so the counts end exact. */
+static void read_final_report(hal_bus_t *b)
+{
+    const uint32_t want = b->heartbeats + (HYQ_CAN_NUM_NODES - 1u) * HYQ_CAN_NUM_STAT_KINDS;
+    const uint64_t end = mono_ms() + (uint64_t)b->timeout_ms;
+    if (b->vbus)
+        nodes_pump(b);
+    while (b->heartbeats < want) {
+        drain(b, 1);
+        if (b->vbus || b->heartbeats >= want || mono_ms() >= end || b->silent_ticks >= BUS_LOST_TICKS)
+            break;
+        can_wait(&b->tr, (int)(end - mono_ms()));
+    }
+}
+
 static void bus_close(hal_t *h)
 {
     hal_bus_t *b = h->priv;
@@ -612,10 +680,9 @@ static void bus_close(hal_t *h)
     b->have_dup_rx = 0;
     if (b->tr.ops) {
         hyq_can_frame_t f;
-        hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, &f); /* the nodes stop; ./hyq_sim exits */
-        bus_send(b, &f);
-        if (b->vbus)
-            nodes_pump(b);
+        hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, b->tick, &f); /* the nodes stop; ./hyq_sim exits */
+        if (bus_send(b, &f) == 0)
+            read_final_report(b);
         write_stats(b);
         can_close(&b->tr);
     }
@@ -653,8 +720,9 @@ static int bus_health(hal_t *h, hal_health_t *out)
         out->valve_timeouts = st.valve_timeouts;
         rejected += hyq_can_rejected(&b->nodes.ep.stats);
         lost += b->nodes.ep.stats.lost;
-    } else {
-        rejected += nodes_rejected_max(b);
+    } else { /* from their heartbeats */
+        rejected += nodes_rejected(b);
+        lost += nodes_stat(b, HYQ_CAN_STAT_KIND_LOST);
     }
     out->frames_rejected = rejected;
     out->frames_lost = lost;

@@ -1,7 +1,8 @@
 /*
- * can_e2e.c - CRC-8/AUTOSAR and the profile-2 counter check (see can_e2e.h).
- * Bitwise CRC: 8 shifts per byte is ~100 ns for a frame on a PC and a few us
- * on a Cortex-M4F, cheaper than the 256-byte table in flash is worth.
+ * can_e2e.c - CRC-8/AUTOSAR with the freshness value and the sequence checks
+ * (see can_e2e.h).  Bitwise CRC: 8 shifts per byte is ~100 ns for a frame on
+ * a PC and a few us on a Cortex-M4F, cheaper than the 256-byte table in flash
+ * is worth.
  */
 #include "can_e2e.h"
 
@@ -22,19 +23,21 @@ uint8_t hyq_crc8_autosar(const uint8_t *data, size_t len)
     return (uint8_t)(hyq_crc8_autosar_update(0xFFu, data, len) ^ 0xFFu);
 }
 
-uint8_t hyq_e2e_crc(const uint8_t *payload, size_t len, uint8_t data_id)
+uint8_t hyq_e2e_crc(const uint8_t *payload, size_t len, uint8_t data_id, uint32_t fv)
 {
     const uint8_t counter = payload[1] & 0x0Fu;
+    const uint8_t fresh[HYQ_E2E_FV_BYTES] = { (uint8_t)(fv >> 16), (uint8_t)(fv >> 8), (uint8_t)fv };
     const uint8_t id = (uint8_t)(data_id + counter); /* DataIDList[counter] */
     uint8_t crc = hyq_crc8_autosar_update(0xFFu, payload + 1, len - 1u);
+    crc = hyq_crc8_autosar_update(crc, fresh, sizeof(fresh));
     crc = hyq_crc8_autosar_update(crc, &id, 1u);
     return (uint8_t)(crc ^ 0xFFu);
 }
 
-void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t counter)
+void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t counter, uint32_t fv)
 {
     payload[1] = (uint8_t)((payload[1] & 0xF0u) | (counter & 0x0Fu));
-    payload[0] = hyq_e2e_crc(payload, len, data_id);
+    payload[0] = hyq_e2e_crc(payload, len, data_id, fv);
 }
 
 static void bucket_up(hyq_e2e_rx_t *rx)
@@ -43,19 +46,46 @@ static void bucket_up(hyq_e2e_rx_t *rx)
         rx->wrong_counters++;
 }
 
+static void bucket_down(hyq_e2e_rx_t *rx)
+{
+    if (rx->wrong_counters > 0u)
+        rx->wrong_counters--;
+}
+
 /* An acceptable frame is still refused while the bucket is full. */
 static hyq_e2e_status_t trusted(const hyq_e2e_rx_t *rx, hyq_e2e_status_t ok)
 {
     return rx->wrong_counters >= HYQ_E2E_MAX_WRONG_COUNTERS ? HYQ_E2E_COUNTER_ERRORS : ok;
 }
 
-hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t len, uint8_t data_id,
-                               uint8_t *lost)
+hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, uint32_t *lost)
 {
     *lost = 0;
-    if (len < HYQ_E2E_MIN_LEN || hyq_e2e_crc(payload, len, data_id) != payload[0])
-        return HYQ_E2E_BAD_CRC;
-    const uint8_t counter = payload[1] & 0x0Fu;
+    tick &= HYQ_E2E_TICK_MASK;
+    if (!rx->synced) {
+        rx->synced = 1;
+        rx->last_tick = tick;
+        return HYQ_E2E_OK_INITIAL;
+    }
+    const uint32_t gap = (tick - rx->last_tick) & HYQ_E2E_TICK_MASK;
+    if (gap == 0u) {
+        bucket_up(rx);
+        return HYQ_E2E_REPEATED;
+    }
+    rx->last_tick = tick;
+    if (gap == 1u) {
+        bucket_down(rx);
+        return trusted(rx, HYQ_E2E_OK);
+    }
+    bucket_up(rx); /* the frames of the ticks in between never arrived */
+    *lost = gap - 1u;
+    return trusted(rx, HYQ_E2E_OK_SOME_LOST);
+}
+
+hyq_e2e_status_t hyq_e2e_check_rolling(hyq_e2e_rx_t *rx, uint8_t counter, uint32_t *lost)
+{
+    *lost = 0;
+    counter &= 0x0Fu;
     if (!rx->synced) {
         rx->synced = 1;
         rx->last_counter = counter;
@@ -69,15 +99,14 @@ hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t 
     if (delta == 1u) {
         rx->last_counter = counter;
         rx->has_candidate = 0;
-        if (rx->wrong_counters > 0u)
-            rx->wrong_counters--;
+        bucket_down(rx);
         return trusted(rx, HYQ_E2E_OK);
     }
     if (delta <= HYQ_E2E_MAX_DELTA_COUNTER) {
         rx->last_counter = counter; /* frames were lost: the sequence goes on from here */
         rx->has_candidate = 0;
         bucket_up(rx);
-        *lost = (uint8_t)(delta - 1u);
+        *lost = (uint32_t)delta - 1u;
         return trusted(rx, HYQ_E2E_OK_SOME_LOST);
     }
     bucket_up(rx); /* out of the window: the reference is kept */
@@ -89,4 +118,13 @@ hyq_e2e_status_t hyq_e2e_check(hyq_e2e_rx_t *rx, const uint8_t *payload, size_t 
     rx->candidate = counter;
     rx->has_candidate = 1;
     return HYQ_E2E_WRONG_SEQUENCE;
+}
+
+int hyq_e2e_flood(hyq_e2e_rx_t *rx, int rejected)
+{
+    if (rejected && rx->flood < HYQ_E2E_MAX_FLOOD)
+        rx->flood++;
+    else if (!rejected && rx->flood > 0u)
+        rx->flood--;
+    return rx->flood >= HYQ_E2E_MAX_FLOOD;
 }

@@ -57,7 +57,8 @@ def tables(db):
     hb = db.get_message_by_name("HEARTBEAT_CTRL")
     arm = db.get_message_by_name("ARM")
     for title, sig in (("Node state", hb.get_signal_by_name("State")), ("Fault (firmware/fault_codes.h)",
-                       hb.get_signal_by_name("Fault")), ("ARM request", arm.get_signal_by_name("Request"))):
+                       hb.get_signal_by_name("Fault")), ("ARM request", arm.get_signal_by_name("Request")),
+                       ("Heartbeat StatKind (receive counters)", hb.get_signal_by_name("StatKind"))):
         L.append("%s: %s." % (title, ", ".join("%d = %s" % (int(k), v) for k, v in sorted(sig.choices.items()))))
         L.append("")
     L += ["### Bus load at %d bit/s" % b["bitrate"], "",

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Generates build/gen/can/hyq_can_meta.h from the DBC: what cantools' C
 generator does not emit but the E2E layer and the range clamps need
-(per-message index, data ID, sender and receivers; per-signal physical
-limits).  The DBC stays the only place these numbers are written.
+(per-message index, data ID, sender and receivers, how the frame names its
+control tick; per-signal physical limits; the receive counters a heartbeat
+reports).  The DBC stays the only place these numbers are written.
 
 Usage: gen_can_meta.py hal/can/hyq.dbc OUT.h
 """
@@ -47,7 +48,13 @@ def main():
     for i, m in enumerate(msgs):
         w("    HYQ_CAN_IDX_%s = %d," % (m.name, i))
     w("};\n")
-    w("/* X(NAME, frame id, length, E2E data id, cycle ms, sender node, receiver node mask) */")
+    # The lock-step clock is SYNC's cycle: a message sent once per tick uses
+    # the tick (mod 16) as its counter; the others carry the tick, or its low
+    # bits, in their signal "Tick" and count their frames with the counter.
+    tick_ms = db.get_message_by_name("SYNC").cycle_time
+    w("#define HYQ_CAN_TICK_MS %du\n" % tick_ms)
+    w("/* X(NAME, frame id, length, E2E data id, cycle ms, sender node, receiver node mask,")
+    w(" *   start bit and length of the Tick signal (0, 0: none), 1 = counter is the tick mod 16) */")
     w("#define HYQ_CAN_MESSAGES(X) \\")
     for m in msgs:
         data_id = m.dbc.attributes["E2E_DataID"].value
@@ -57,9 +64,28 @@ def main():
         for s in m.signals:
             rx |= set(s.receivers)
         mask = sum(1 << nodes.index(r) for r in rx)
-        w("    X(%s, 0x%03Xu, %du, %du, %du, %du, 0x%02Xu) \\" % (
-            m.name, m.frame_id, m.length, data_id, m.cycle_time or 0, nodes.index(m.senders[0]), mask))
+        tick = next((s for s in m.signals if s.name == "Tick"), None)
+        tick_start, tick_bits = (tick.start, tick.length) if tick else (0, 0)
+        tick_counter = int((m.cycle_time or 0) == tick_ms)
+        if not tick and not tick_counter:
+            sys.exit("%s: neither a Tick signal nor sent once per tick: it cannot be bound to a tick" % m.name)
+        w("    X(%s, 0x%03Xu, %du, %du, %du, %du, 0x%02Xu, %du, %du, %d) \\" % (
+            m.name, m.frame_id, m.length, data_id, m.cycle_time or 0, nodes.index(m.senders[0]), mask,
+            tick_start, tick_bits, tick_counter))
     w("\n")
+    w("/* The receive counters a heartbeat reports (its StatKind value table):")
+    w(" * X(value, NAME, field name) */")
+    w("#define HYQ_CAN_STAT_KINDS(X) \\")
+    kinds = db.get_message_by_name("HEARTBEAT_CTRL").get_signal_by_name("StatKind").choices
+    for v, name in sorted(kinds.items()):
+        w("    X(%d, %s, %s) \\" % (int(v), name, str(name).lower()))
+    w("\nenum hyq_can_stat_kind {")
+    for v, name in sorted(kinds.items()):
+        w("    HYQ_CAN_STAT_KIND_%s = %d," % (name, int(v)))
+    w("};")
+    w("#define HYQ_CAN_NUM_STAT_KINDS %du" % len(kinds))
+    count = db.get_message_by_name("HEARTBEAT_CTRL").get_signal_by_name("StatCount")
+    w("#define HYQ_CAN_STAT_COUNT_BITS %du\n" % count.length)
     w("/* Physical limits of every signal (clamp before encoding). */")
     for m in msgs:
         for s in m.signals:

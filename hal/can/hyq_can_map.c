@@ -15,13 +15,22 @@
 typedef struct {
     uint32_t id;
     uint8_t len, data_id, sender, receivers;
+    uint8_t tick_start, tick_bits;   /* the Tick signal (0 bits: none) */
+    uint8_t tick_counter;            /* counter = tick mod 16 (sent once per tick) */
     const char *name;
 } msg_info_t;
 
 static const msg_info_t MSGS[HYQ_CAN_NUM_MESSAGES] = {
-#define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx) { id, len, data_id, sender, rx, #NAME },
+#define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx, tstart, tbits, tcounter) \
+    { id, len, data_id, sender, rx, tstart, tbits, tcounter, #NAME },
     HYQ_CAN_MESSAGES(MSG_ROW)
 #undef MSG_ROW
+};
+
+static const char *const STAT_NAMES[HYQ_CAN_NUM_STAT_KINDS] = {
+#define STAT_NAME(value, NAME, field) [value] = #field,
+    HYQ_CAN_STAT_KINDS(STAT_NAME)
+#undef STAT_NAME
 };
 
 /* Sensor frame bits (hyq_can_read_sensor): 0-3 ENC_POS, 4-7 ENC_VEL, 8 LOADCELLS, 9-11 IMU. */
@@ -48,9 +57,72 @@ void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask)
     ep->node_mask = node_mask;
 }
 
-uint32_t hyq_can_rejected(const hyq_can_rx_stats_t *s)
+uint64_t hyq_can_rejected(const hyq_can_rx_stats_t *s)
 {
-    return s->unknown_id + s->bad_length + s->bad_crc + s->repeated + s->wrong_sequence + s->counter_errors;
+    return s->unknown_id + s->bad_length + s->bad_crc + s->stale + s->repeated + s->wrong_sequence +
+           s->counter_errors + s->bad_mac;
+}
+
+uint64_t hyq_can_stat(const hyq_can_rx_stats_t *s, unsigned kind)
+{
+    switch (kind) {
+#define STAT_CASE(value, NAME, field) case value: return s->field;
+        HYQ_CAN_STAT_KINDS(STAT_CASE)
+#undef STAT_CASE
+    default: return 0u;
+    }
+}
+
+const char *hyq_can_stat_name(unsigned kind)
+{
+    return kind < HYQ_CAN_NUM_STAT_KINDS ? STAT_NAMES[kind] : "?";
+}
+
+/* ---- freshness ---- */
+
+static uint32_t tick_diff(uint32_t a, uint32_t b) { return (a - b) & HYQ_E2E_TICK_MASK; }
+
+/* Little-endian bits [start, start + bits) of the payload (the DBC's @1). */
+static uint32_t get_bits(const uint8_t *data, unsigned start, unsigned bits)
+{
+    uint32_t v = 0;
+    for (unsigned i = 0; i < bits; i++) {
+        const unsigned b = start + i;
+        v |= (uint32_t)((data[b / 8u] >> (b % 8u)) & 1u) << i;
+    }
+    return v;
+}
+
+/* The tick a frame names: its Tick signal (the whole tick, or its low bits)
+ * or its counter (the tick mod 16), completed to the latest such tick up to
+ * the endpoint's own. */
+static uint32_t named_tick(const hyq_can_endpoint_t *ep, const msg_info_t *m, const uint8_t *data)
+{
+    if (m->tick_bits >= 24u)
+        return get_bits(data, m->tick_start, m->tick_bits) & HYQ_E2E_TICK_MASK;
+    const unsigned bits = m->tick_bits ? m->tick_bits : 4u;
+    const uint32_t low = m->tick_bits ? get_bits(data, m->tick_start, bits) : (uint32_t)(data[1] & 0x0Fu);
+    const uint32_t mod_mask = (1u << bits) - 1u;
+    return (ep->tick - ((ep->tick - low) & mod_mask)) & HYQ_E2E_TICK_MASK;
+}
+
+/* Is the tick a (CRC-valid) frame names fresh for this endpoint? */
+static int fresh(const hyq_can_endpoint_t *ep, int idx, uint32_t tick)
+{
+    const uint32_t ahead = tick_diff(tick, ep->tick);
+    if (idx == HYQ_CAN_IDX_SYNC) /* the clock: forward, by one tick or a catch-up */
+        return ahead <= HYQ_CAN_MAX_TICK_GAP && (ahead > 0u || !ep->clock_set);
+    if (idx == HYQ_CAN_IDX_ARM) /* the controller's tick, never behind the nodes' */
+        return ahead <= HYQ_CAN_MAX_TICK_GAP;
+    return ahead == 0u;
+}
+
+int hyq_can_names_current_tick(const hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
+{
+    const int idx = hyq_can_msg_index(f->id);
+    if (idx < 0 || f->len != MSGS[idx].len)
+        return 0;
+    return named_tick(ep, &MSGS[idx], f->data) == (ep->tick & HYQ_E2E_TICK_MASK);
 }
 
 int hyq_can_msg_index(uint32_t id)
@@ -73,6 +145,15 @@ uint32_t hyq_can_msg_id(int idx)
     return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].id : 0u;
 }
 
+/* Counts a rejection of a message that passed the id and length checks. */
+static int reject(hyq_can_endpoint_t *ep, int idx, uint64_t *counter, int code)
+{
+    (*counter)++;
+    if (code != HYQ_CAN_REJ_COUNTER_ERRORS && code != HYQ_CAN_REJ_SEQUENCE && hyq_e2e_flood(&ep->rx[idx], 1))
+        ep->flood = 1;
+    return code;
+}
+
 int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
 {
     const int idx = hyq_can_msg_index(f->id);
@@ -89,65 +170,86 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
         ep->stats.ignored++;
         return HYQ_CAN_REJ_NOT_MINE;
     }
-    uint8_t lost = 0;
-    switch (hyq_e2e_check(&ep->rx[idx], f->data, f->len, m->data_id, &lost)) {
+    const uint32_t tick = named_tick(ep, m, f->data);
+    if (hyq_e2e_crc(f->data, f->len, m->data_id, tick) != f->data[0])
+        return reject(ep, idx, &ep->stats.bad_crc, HYQ_CAN_REJ_BAD_CRC);
+    if (!fresh(ep, idx, tick))
+        return reject(ep, idx, &ep->stats.stale, HYQ_CAN_REJ_STALE);
+    uint32_t lost = 0;
+    hyq_e2e_status_t st = m->tick_counter ? hyq_e2e_check_tick(&ep->rx[idx], tick, &lost)
+                                          : hyq_e2e_check_rolling(&ep->rx[idx], f->data[1], &lost);
+    ep->stats.lost += lost;
+    switch (st) {
     case HYQ_E2E_OK:
     case HYQ_E2E_OK_INITIAL:
     case HYQ_E2E_OK_SOME_LOST:
-        ep->stats.accepted++;
-        ep->stats.lost += lost;
-        return idx;
+        break;
     case HYQ_E2E_COUNTER_ERRORS:
-        ep->stats.counter_errors++;
-        ep->stats.lost += lost;
-        return HYQ_CAN_REJ_COUNTER_ERRORS;
-    case HYQ_E2E_BAD_CRC:
-        ep->stats.bad_crc++;
-        return HYQ_CAN_REJ_BAD_CRC;
+        return reject(ep, idx, &ep->stats.counter_errors, HYQ_CAN_REJ_COUNTER_ERRORS);
     case HYQ_E2E_REPEATED:
-        ep->stats.repeated++;
-        return HYQ_CAN_REJ_REPEATED;
+        return reject(ep, idx, &ep->stats.repeated, HYQ_CAN_REJ_REPEATED);
     case HYQ_E2E_WRONG_SEQUENCE:
     default:
-        ep->stats.wrong_sequence++;
-        return HYQ_CAN_REJ_SEQUENCE;
+        return reject(ep, idx, &ep->stats.wrong_sequence, HYQ_CAN_REJ_SEQUENCE);
     }
+    ep->stats.accepted++;
+    hyq_e2e_flood(&ep->rx[idx], 0);
+    if (idx == HYQ_CAN_IDX_SYNC) { /* the clock moves */
+        ep->tick = tick;
+        ep->clock_set = 1;
+    }
+    return idx;
 }
 
-/* Counter + CRC over the packed bytes; the counter advances per message. */
-static void seal(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int packed_len)
+/* Counter + CRC for tick `tick` over the packed bytes: the counter is the
+ * tick mod 16 in a message sent once per tick, else +1 per frame. */
+static void seal_at(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int packed_len, uint32_t tick)
 {
+    uint8_t counter = (uint8_t)(tick % HYQ_E2E_COUNTER_MOD);
+    if (!MSGS[idx].tick_counter) {
+        counter = ep->tx_counter[idx];
+        ep->tx_counter[idx] = (uint8_t)((ep->tx_counter[idx] + 1u) % HYQ_E2E_COUNTER_MOD);
+    }
     f->id = MSGS[idx].id;
     f->len = (uint8_t)(packed_len > 0 ? packed_len : 0);
-    hyq_e2e_protect(f->data, f->len, MSGS[idx].data_id, ep->tx_counter[idx]);
-    ep->tx_counter[idx] = (uint8_t)((ep->tx_counter[idx] + 1u) % HYQ_E2E_COUNTER_MOD);
+    hyq_e2e_protect(f->data, f->len, MSGS[idx].data_id, counter, tick & HYQ_E2E_TICK_MASK);
+}
+
+static void seal(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int packed_len)
+{
+    seal_at(ep, idx, f, packed_len, ep->tick);
 }
 
 void hyq_can_make_sync(hyq_can_endpoint_t *ep, uint32_t tick, hyq_can_frame_t *f)
 {
     struct hyq_can_sync_t m = { 0 };
-    m.tick = tick & 0xFFFFFFu;
+    ep->tick = tick & HYQ_E2E_TICK_MASK;
+    m.tick = ep->tick;
     seal(ep, HYQ_CAN_IDX_SYNC, f, hyq_can_sync_pack(f->data, &m, sizeof(f->data)));
 }
 
-void hyq_can_make_arm(hyq_can_endpoint_t *ep, uint8_t request, hyq_can_frame_t *f)
+void hyq_can_make_arm(hyq_can_endpoint_t *ep, uint8_t request, uint32_t tick, hyq_can_frame_t *f)
 {
     struct hyq_can_arm_t m = { 0 };
     m.request = request;
-    seal(ep, HYQ_CAN_IDX_ARM, f, hyq_can_arm_pack(f->data, &m, sizeof(f->data)));
+    m.tick = tick & HYQ_E2E_TICK_MASK;
+    seal_at(ep, HYQ_CAN_IDX_ARM, f, hyq_can_arm_pack(f->data, &m, sizeof(f->data)), m.tick);
 }
 
 void hyq_can_make_heartbeat(hyq_can_endpoint_t *ep, unsigned node, uint8_t state, uint8_t fault,
-                            uint32_t rejected, hyq_can_frame_t *f)
+                            unsigned stat_kind, uint64_t stat_count, hyq_can_frame_t *f)
 {
-    const uint8_t rej = (uint8_t)(rejected > 255u ? 255u : rejected);
-    const uint8_t st = (uint8_t)(state & 0x0Fu);
+    const uint8_t st = (uint8_t)(state & 0x0Fu), kind = (uint8_t)(stat_kind & 0x0Fu);
+    const uint32_t count = (uint32_t)(stat_count % HYQ_CAN_STAT_COUNT_MOD);
+    const uint8_t tick_low = (uint8_t)ep->tick;
 #define HB(NAME, name)                                                                         \
     {                                                                                          \
         struct hyq_can_heartbeat_##name##_t m = { 0 };                                         \
         m.state = st;                                                                          \
         m.fault = fault;                                                                       \
-        m.rejected = rej;                                                                      \
+        m.tick = tick_low;                                                                     \
+        m.stat_kind = kind;                                                                    \
+        m.stat_count = count;                                                              \
         seal(ep, HYQ_CAN_IDX_HEARTBEAT_##NAME, f, hyq_can_heartbeat_##name##_pack(f->data, &m, \
                                                                                  sizeof(f->data))); \
         return;                                                                                \
@@ -328,7 +430,7 @@ int hyq_can_read_sync(int idx, const hyq_can_frame_t *f, uint32_t *tick)
         return -1;
     struct hyq_can_sync_t m;
     hyq_can_sync_unpack(&m, f->data, f->len);
-    *tick = m.tick;
+    *tick = m.tick & HYQ_E2E_TICK_MASK;
     return 0;
 }
 
@@ -342,7 +444,8 @@ int hyq_can_read_arm(int idx, const hyq_can_frame_t *f, uint8_t *request)
     return 0;
 }
 
-int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, uint8_t *fault, uint8_t *rejected)
+int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, uint8_t *fault,
+                           uint8_t *stat_kind, uint32_t *stat_count)
 {
 #define RHB(NAME, name, node)                                  \
     case HYQ_CAN_IDX_HEARTBEAT_##NAME: {                       \
@@ -350,7 +453,8 @@ int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, ui
         hyq_can_heartbeat_##name##_unpack(&m, f->data, f->len); \
         *state = m.state;                                      \
         *fault = m.fault;                                      \
-        *rejected = m.rejected;                                \
+        *stat_kind = m.stat_kind;                              \
+        *stat_count = m.stat_count;                            \
         return (int)(node);                                    \
     }
     switch (idx) {

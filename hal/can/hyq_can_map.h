@@ -7,11 +7,31 @@
  * (hal/hal_can.c) and the simulated nodes (sim_bridge/bus/can_sim_nodes.c).
  * Firmware C: fixed memory, float32, caller-owned state.
  *
+ * Freshness: every frame belongs to a control tick, the endpoint's `tick`:
+ * the controller's is the tick of the last SYNC it sent, the nodes' that of
+ * the last SYNC they accepted.  A frame names its tick explicitly -- its
+ * counter (the tick mod 16) in the messages sent once per tick, its Tick
+ * signal in the others (SYNC, ARM: the whole tick; heartbeats: its low byte)
+ * -- and the receiver completes it to the latest tick with those low bits,
+ * up to its own (AUTOSAR SecOC's truncated freshness value); the CRC is over
+ * that full tick (can_e2e.h).
+ *
  * Receive rule: a frame is acted upon only if hyq_can_accept() returns an
- * index >= 0.  Unknown ids, wrong lengths, bad CRCs, repeated or stale
- * counters, and frames of a message whose wrong-counter bucket is full
- * (can_e2e.h) are counted in hyq_can_rx_stats_t and dropped; a counter that
- * jumped forward a little is accepted and the missing frames counted lost.
+ * index >= 0.  In this order, and each counted once in hyq_can_rx_stats_t:
+ *   unknown id, wrong length      (not a frame of the DBC)
+ *   bad CRC                       for the tick it names: corrupted -- or more
+ *                                 than 15 ticks old (the counter wrapped), which
+ *                                 the CRC alone cannot tell apart
+ *   stale                         a valid frame of another tick: one of the 15
+ *                                 before (SYNC: behind the clock or further
+ *                                 ahead than a catch-up; ARM: behind)
+ *   repeated / wrong sequence     the same tick (counter) again, or a counter
+ *                                 out of the window (event messages)
+ *   counter errors                the message's wrong-counter bucket is full
+ * A frame whose tick (counter) jumped forward is accepted and the missing
+ * frames counted lost.  Every stale, repeated or bad-CRC frame also fills the
+ * message's flood bucket (can_e2e.h); once one is full `flood` latches:
+ * FRAME_FLOOD.
  */
 #ifndef HYQ_CAN_MAP_H
 #define HYQ_CAN_MAP_H
@@ -47,55 +67,71 @@
 #define HYQ_CAN_SENSOR_FRAMES 12
 #define HYQ_CAN_SENSOR_ALL    ((1u << HYQ_CAN_SENSOR_FRAMES) - 1u)
 
+/* The longest catch-up: a SYNC (or ARM) up to this many ticks ahead of the
+ * nodes' clock is time that went on while the controller was silent (60 s). */
+#define HYQ_CAN_MAX_TICK_GAP 15000u
+
 typedef enum {
     HYQ_CAN_REJ_UNKNOWN_ID = -1,   /* id not in the DBC, or an extended/RTR/error frame */
     HYQ_CAN_REJ_BAD_LENGTH = -2,   /* DLC differs from the DBC */
-    HYQ_CAN_REJ_BAD_CRC = -3,
-    HYQ_CAN_REJ_REPEATED = -4,     /* stale: the same counter again */
-    HYQ_CAN_REJ_SEQUENCE = -5,     /* the counter jumped (frames lost) */
+    HYQ_CAN_REJ_BAD_CRC = -3,      /* for the tick the frame names */
+    HYQ_CAN_REJ_REPEATED = -4,     /* the same tick (counter) again: a duplicate */
+    HYQ_CAN_REJ_SEQUENCE = -5,     /* event message: counter out of the window */
     HYQ_CAN_REJ_NOT_MINE = -6,     /* a valid frame addressed to other nodes: ignored, not an error */
     HYQ_CAN_REJ_COUNTER_ERRORS = -7, /* the message's wrong-counter bucket is full (FRAME_ERRORS) */
+    HYQ_CAN_REJ_STALE = -8,        /* a valid frame of another tick (freshness) */
 } hyq_can_reject_t;
 
+/* Receive counters, one per StatKind of the DBC (a heartbeat reports them):
+ * accepted, unknown_id, bad_length, bad_crc, stale, repeated,
+ * wrong_sequence, counter_errors, bad_mac, lost; 64 bit, never saturating. */
 typedef struct {
-    uint32_t accepted;
-    uint32_t unknown_id;
-    uint32_t bad_length;
-    uint32_t bad_crc;
-    uint32_t repeated;
-    uint32_t wrong_sequence;       /* counter out of the forward window: stale */
-    uint32_t counter_errors;       /* refused while the wrong-counter bucket was full */
-    uint32_t lost;                 /* frames missing according to the counters */
-    uint32_t ignored;              /* HYQ_CAN_REJ_NOT_MINE */
+#define HYQ_CAN_STAT_FIELD(value, NAME, field) uint64_t field;
+    HYQ_CAN_STAT_KINDS(HYQ_CAN_STAT_FIELD)
+#undef HYQ_CAN_STAT_FIELD
+    uint64_t ignored;              /* HYQ_CAN_REJ_NOT_MINE: not an error */
 } hyq_can_rx_stats_t;
 
 /* E2E state of one end of the bus (the controller, or the set of nodes). */
 typedef struct {
     uint32_t node_mask;            /* which nodes this end plays */
-    uint8_t tx_counter[HYQ_CAN_NUM_MESSAGES];
+    uint32_t tick;                 /* the tick in force, mod 2^24 (see above) */
+    uint8_t clock_set;             /* nodes: a SYNC has set `tick` */
+    uint8_t flood;                 /* latched: a message's flood bucket filled (FRAME_FLOOD) */
+    uint8_t tx_counter[HYQ_CAN_NUM_MESSAGES]; /* event messages */
     hyq_e2e_rx_t rx[HYQ_CAN_NUM_MESSAGES];
     hyq_can_rx_stats_t stats;
 } hyq_can_endpoint_t;
 
 void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask);
 /* Frames rejected for a protocol error (not counting NOT_MINE). */
-uint32_t hyq_can_rejected(const hyq_can_rx_stats_t *s);
+uint64_t hyq_can_rejected(const hyq_can_rx_stats_t *s);
+/* Counter number `kind` (a StatKind value), 0 for an unknown kind; its name. */
+uint64_t hyq_can_stat(const hyq_can_rx_stats_t *s, unsigned kind);
+const char *hyq_can_stat_name(unsigned kind);
 
 /* Index of the DBC message with this id, or -1. */
 int hyq_can_msg_index(uint32_t id);
 const char *hyq_can_msg_name(int idx);
 uint32_t hyq_can_msg_id(int idx);
 
-/* Checks a received frame (id, length, CRC, counter) and counts the outcome.
- * Returns the message index (>= 0: act on it) or a hyq_can_reject_t. */
+/* Checks a received frame (id, length, CRC and freshness for its tick,
+ * counter) and counts the outcome.  Returns the message index (>= 0: act on
+ * it) or a hyq_can_reject_t.  An accepted SYNC sets ep->tick. */
 int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f);
+/* 1 if a frame of a DBC message names the endpoint's current tick (whatever
+ * its CRC): a frame the lock-step may be waiting for. */
+int hyq_can_names_current_tick(const hyq_can_endpoint_t *ep, const hyq_can_frame_t *f);
 
-/* ---- senders: pack, clamp to the DBC range, counter + CRC ---- */
+/* ---- senders: pack, clamp to the DBC range, counter + CRC for the tick ---- */
+/* SYNC(tick) also makes `tick` the controller's tick in force. */
 void hyq_can_make_sync(hyq_can_endpoint_t *ep, uint32_t tick, hyq_can_frame_t *f);
-void hyq_can_make_arm(hyq_can_endpoint_t *ep, uint8_t request, hyq_can_frame_t *f);
-/* node = HYQ_CAN_NODE_*; rejected saturates at 255. */
+/* tick: the sender's current tick (the nodes refuse an ARM behind theirs). */
+void hyq_can_make_arm(hyq_can_endpoint_t *ep, uint8_t request, uint32_t tick, hyq_can_frame_t *f);
+/* node = HYQ_CAN_NODE_*; carries receive counter `stat_kind` (StatKind) =
+ * stat_count (sent mod HYQ_CAN_STAT_COUNT_MOD). */
 void hyq_can_make_heartbeat(hyq_can_endpoint_t *ep, unsigned node, uint8_t state, uint8_t fault,
-                            uint32_t rejected, hyq_can_frame_t *f);
+                            unsigned stat_kind, uint64_t stat_count, hyq_can_frame_t *f);
 /* One VALVE_CMD frame per leg.  Non-finite torques are sent as 0. */
 void hyq_can_make_command(hyq_can_endpoint_t *ep, const hyq_command_t *c, hyq_can_frame_t out[HYQ_NUM_LEGS]);
 /* The HYQ_CAN_SENSOR_FRAMES answer to a SYNC.  Non-finite values are sent as 0. */
@@ -112,7 +148,9 @@ uint32_t hyq_can_sensor_fresh(uint32_t mask);
 int hyq_can_read_command(int idx, const hyq_can_frame_t *f, hyq_command_t *c);
 int hyq_can_read_sync(int idx, const hyq_can_frame_t *f, uint32_t *tick);
 int hyq_can_read_arm(int idx, const hyq_can_frame_t *f, uint8_t *request);
-/* Returns the sending node, or -1. */
-int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, uint8_t *fault, uint8_t *rejected);
+/* Returns the sending node, or -1; *stat_count is the wire value (mod HYQ_CAN_STAT_COUNT_MOD). */
+int hyq_can_read_heartbeat(int idx, const hyq_can_frame_t *f, uint8_t *state, uint8_t *fault,
+                           uint8_t *stat_kind, uint32_t *stat_count);
+#define HYQ_CAN_STAT_COUNT_MOD (1ull << HYQ_CAN_STAT_COUNT_BITS)
 
 #endif

@@ -67,9 +67,14 @@ static void valve_status(can_sim_nodes_t *n)
     }
 }
 
+/* One heartbeat of `node`, with the next of the nodes' receive counters. */
 static int heartbeat(can_sim_nodes_t *n, unsigned node, hyq_can_frame_t *f)
 {
-    hyq_can_make_heartbeat(&n->ep, node, n->state[node], n->fault[node], hyq_can_rejected(&n->ep.stats), f);
+    uint8_t fault = n->fault[node];
+    if (fault == HYQ_FAULT_NONE && n->ep.flood)
+        fault = HYQ_FAULT_FRAME_FLOOD;
+    const unsigned kind = n->heartbeats[node]++ % HYQ_CAN_NUM_STAT_KINDS;
+    hyq_can_make_heartbeat(&n->ep, node, n->state[node], fault, kind, hyq_can_stat(&n->ep.stats, kind), f);
     return 1;
 }
 
@@ -103,9 +108,16 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
             n->armed = 0;
             set_all(n, HYQ_NODE_DISARMED, HYQ_FAULT_NONE);
         }
-        int k = 0; /* every node acknowledges with its heartbeat */
-        for (unsigned node = 1; node < HYQ_CAN_NUM_NODES; node++)
-            k += heartbeat(n, node, &out[k]);
+        /* every node acknowledges with its heartbeat; at SHUTDOWN with every
+         * receive counter, the final report */
+        const unsigned each = req == HYQ_ARM_SHUTDOWN ? HYQ_CAN_NUM_STAT_KINDS : 1u;
+        int k = 0;
+        for (unsigned node = 1; node < HYQ_CAN_NUM_NODES; node++) {
+            if (each > 1u)
+                n->heartbeats[node] = 0; /* the report starts with the first counter */
+            for (unsigned i = 0; i < each; i++)
+                k += heartbeat(n, node, &out[k]);
+        }
         return k;
     }
     uint32_t tick;
@@ -116,13 +128,8 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
     if (!n->synced) {
         n->synced = 1;
         n->tick = tick;
-    } else if (tick != n->tick) {
-        const uint32_t gap = (tick - n->tick) & 0xFFFFFFu;
-        if (gap > CAN_SIM_MAX_SYNC_GAP) {
-            n->tick_jumps++; /* behind, or too far ahead: a stale SYNC, not acted upon */
-            n->last_was_sync = 0;
-            return 0;
-        }
+    } else if (tick != n->tick) { /* forward: the protocol layer refused anything else */
+        const uint32_t gap = (tick - n->tick) & HYQ_E2E_TICK_MASK;
         apply_valves(n);
         hyq_sim_step_tick(n->sim);
         for (uint32_t k = 1; k < gap; k++) { /* the controller was silent: time went on */
@@ -133,12 +140,14 @@ int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_ca
         n->tick = tick;
         valve_status(n);
     }
-    hyq_sensors_t s;
-    world_sense(n->sim, &s);
-    hyq_can_make_sensors(&n->ep, &s, out);
-    int k = HYQ_CAN_SENSOR_FRAMES;
+    /* the heartbeat first: the controller, waiting for the sensor frames,
+     * has then always read it within the tick it belongs to */
+    int k = 0;
     const unsigned hb = tick % HYQ_CAN_HEARTBEAT_TICKS;
     if (hb >= 1u && hb < HYQ_CAN_NUM_NODES)
         k += heartbeat(n, hb, &out[k]);
-    return k;
+    hyq_sensors_t s;
+    world_sense(n->sim, &s);
+    hyq_can_make_sensors(&n->ep, &s, &out[k]);
+    return k + HYQ_CAN_SENSOR_FRAMES;
 }

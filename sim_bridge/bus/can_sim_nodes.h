@@ -5,11 +5,12 @@
  * send what it returns.  Used in-process by --hal=vbus and by ./hyq_sim.
  *
  * Lock-step: SYNC(k) applies the valve commands received since SYNC(k-1),
- * advances the physics one control tick and answers with this tick's sensor
- * frames (SYNC(0): no step).  A SYNC a few ticks ahead (up to
- * CAN_SIM_MAX_SYNC_GAP: the controller was bus-off, time went on) advances
- * the physics that many ticks, the valves on their own; any other SYNC is
- * stale, counted in tick_jumps and ignored.
+ * advances the physics one control tick and answers with this tick's
+ * heartbeat (if it is one's turn) and sensor frames, all bound to tick k
+ * (SYNC(0): no step).  A SYNC a few ticks ahead (up to HYQ_CAN_MAX_TICK_GAP:
+ * the controller was bus-off, time went on) advances the physics that many
+ * ticks, the valves on their own; any other SYNC is stale: rejected and
+ * counted by the protocol layer (hyq_can_accept).
  *
  * Valves: the torques reach the simulator (hyq_sim_set_torque) only in a
  * tick in which all four legs' VALVE_CMD frames arrived valid; otherwise the
@@ -17,8 +18,11 @@
  * valve watchdog, the same as in --hal=ode (sim_bridge/hyq_sim.h:
  * valve_watchdog_ticks, damping) -- counts the tick.  The leg nodes'
  * heartbeats report it: state SAFE while it holds the valves in damping,
- * fault CMD_TIMEOUT once it tripped since the last ARM.  Disarmed valves
- * apply zero torque.
+ * fault CMD_TIMEOUT once it tripped since the last ARM; every node reports
+ * FRAME_FLOOD once a flood of rejected frames was seen.  Each heartbeat also
+ * carries one of the nodes' receive counters, in turn (StatKind); the answer
+ * to SHUTDOWN carries all of them, so the controller ends with the exact
+ * counts.  Disarmed valves apply zero torque.
  */
 #ifndef HYQ_CAN_SIM_NODES_H
 #define HYQ_CAN_SIM_NODES_H
@@ -29,8 +33,10 @@
 #include "hal.h"
 #include "can/hyq_can_map.h"
 
-#define CAN_SIM_MAX_SYNC_GAP 15000u   /* ticks (60 s): the longest catch-up after a silent controller */
-#define CAN_SIM_MAX_REPLY (HYQ_CAN_SENSOR_FRAMES + HYQ_CAN_NUM_NODES)
+/* The largest answer: SHUTDOWN, every node's heartbeat with every counter
+ * (larger than a SYNC's: one heartbeat and the sensor frames). */
+#define CAN_SIM_MAX_REPLY ((HYQ_CAN_NUM_NODES - 1u) * HYQ_CAN_NUM_STAT_KINDS)
+_Static_assert(CAN_SIM_MAX_REPLY >= HYQ_CAN_SENSOR_FRAMES + 1, "room for a SYNC's answer");
 
 typedef struct hyq_sim hyq_sim_t;
 
@@ -43,7 +49,8 @@ typedef struct {
     int synced, armed, shutdown;
     uint8_t state[HYQ_CAN_NUM_NODES], fault[HYQ_CAN_NUM_NODES];
     uint32_t timeouts_at_arm;         /* the simulator's valve_timeouts at the last ARM */
-    uint64_t syncs, tick_jumps, ticks_caught_up;
+    uint32_t heartbeats[HYQ_CAN_NUM_NODES]; /* sent per node: which counter is next */
+    uint64_t syncs, ticks_caught_up;
     uint64_t missed_commands;         /* ticks without all four valid VALVE_CMD frames */
     int last_was_sync;                /* the last frame handled was a SYNC */
 } can_sim_nodes_t;

@@ -25,58 +25,76 @@
 #include "hal_fault.h"
 #include "hyq_sim.h"
 
-/* An out-of-window counter (a stale replay, or a long loss) is rejected;
- * two such frames in sequence re-synchronise. */
+/* Event messages (heartbeats) count +1 per frame: an out-of-window counter
+ * is rejected; two such frames in sequence (a long loss) re-synchronise. */
 static void test_long_loss_resynchronises_on_two_in_sequence(void **state)
 {
     (void)state;
     hyq_can_endpoint_t tx, rx;
-    hyq_can_endpoint_init(&tx, HYQ_CAN_MASK_CTRL);
-    hyq_can_endpoint_init(&rx, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_init(&tx, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_init(&rx, HYQ_CAN_MASK_CTRL);
     hyq_can_frame_t f;
-    hyq_can_make_sync(&tx, 0, &f);
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_SYNC);
-    for (uint32_t k = 1; k <= 10; k++) /* ten frames lost: counter 0 -> 11, delta 11 */
-        hyq_can_make_sync(&tx, k, &f);
-    hyq_can_make_sync(&tx, 11, &f);
+    const unsigned node = HYQ_CAN_NODE_IMU;
+    hyq_can_make_heartbeat(&tx, node, HYQ_NODE_ARMED, 0, 0, 0, &f);
+    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_HEARTBEAT_IMU);
+    for (int k = 1; k <= 10; k++) /* ten frames lost: counter 0 -> 11, delta 11 */
+        hyq_can_make_heartbeat(&tx, node, HYQ_NODE_ARMED, 0, 0, 0, &f);
+    hyq_can_make_heartbeat(&tx, node, HYQ_NODE_ARMED, 0, 0, 0, &f);
     assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_REJ_SEQUENCE);
-    hyq_can_make_sync(&tx, 12, &f);
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_SYNC);
-    hyq_can_make_sync(&tx, 13, &f);
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_SYNC);
+    hyq_can_make_heartbeat(&tx, node, HYQ_NODE_ARMED, 0, 0, 0, &f);
+    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_HEARTBEAT_IMU);
+    hyq_can_make_heartbeat(&tx, node, HYQ_NODE_ARMED, 0, 0, 0, &f);
+    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_HEARTBEAT_IMU);
 }
 
-/* opendbc's leaky bucket: +1 per wrong counter, -1 per right one; at
- * MAX_WRONG_COUNTERS the message is refused until in-sequence frames drain it. */
+/* Both ends step to tick k (the controller sends SYNC(k), the nodes accept
+ * it) and the nodes answer; out[] gets the sensor frames of tick k. */
+static void step_tick(hyq_can_endpoint_t *ctrl, hyq_can_endpoint_t *nodes, uint32_t k,
+                      hyq_can_frame_t out[HYQ_CAN_SENSOR_FRAMES])
+{
+    hyq_can_frame_t f;
+    hyq_can_make_sync(ctrl, k, &f);
+    assert_int_equal(hyq_can_accept(nodes, &f), HYQ_CAN_IDX_SYNC);
+    hyq_sensors_t s;
+    memset(&s, 0, sizeof(s));
+    hyq_can_make_sensors(nodes, &s, out);
+}
+
+/* opendbc's leaky bucket: +1 per wrong counter (a duplicate, a lost frame),
+ * -1 per right one; at MAX_WRONG_COUNTERS the message is refused until
+ * in-sequence frames drain it. */
 static void test_leaky_bucket_refuses_a_message_with_too_many_wrong_counters(void **state)
 {
     (void)state;
-    hyq_can_endpoint_t tx, rx;
-    hyq_can_endpoint_init(&tx, HYQ_CAN_MASK_CTRL);
-    hyq_can_endpoint_init(&rx, HYQ_CAN_MASK_NODES);
-    hyq_can_frame_t f;
-    hyq_can_make_sync(&tx, 0, &f);
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_SYNC);
+    hyq_can_endpoint_t ctrl, nodes;
+    hyq_can_endpoint_init(&ctrl, HYQ_CAN_MASK_CTRL);
+    hyq_can_endpoint_init(&nodes, HYQ_CAN_MASK_NODES);
+    hyq_can_frame_t out[HYQ_CAN_SENSOR_FRAMES];
+    step_tick(&ctrl, &nodes, 0, out);
+    assert_int_equal(hyq_can_accept(&ctrl, &out[0]), HYQ_CAN_IDX_ENC_POS_LF);
     for (unsigned i = 0; i < HYQ_E2E_MAX_WRONG_COUNTERS; i++) /* duplicates: each rejected, each counted */
-        assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_REJ_REPEATED);
-    assert_int_equal(rx.stats.repeated, HYQ_E2E_MAX_WRONG_COUNTERS);
+        assert_int_equal(hyq_can_accept(&ctrl, &out[0]), HYQ_CAN_REJ_REPEATED);
+    assert_int_equal(ctrl.stats.repeated, HYQ_E2E_MAX_WRONG_COUNTERS);
     /* full bucket: a one-frame loss is now refused, not taken */
-    hyq_can_make_sync(&tx, 1, &f);
-    hyq_can_make_sync(&tx, 2, &f);
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_REJ_COUNTER_ERRORS);
-    assert_int_equal(rx.stats.counter_errors, 1);
-    hyq_can_make_sync(&tx, 3, &f); /* in sequence: the bucket drains below the limit */
-    assert_int_equal(hyq_can_accept(&rx, &f), HYQ_CAN_IDX_SYNC);
+    step_tick(&ctrl, &nodes, 1, out);
+    step_tick(&ctrl, &nodes, 2, out);
+    assert_int_equal(hyq_can_accept(&ctrl, &out[0]), HYQ_CAN_REJ_COUNTER_ERRORS);
+    assert_int_equal(ctrl.stats.counter_errors, 1);
+    assert_int_equal(ctrl.stats.lost, 1);
+    step_tick(&ctrl, &nodes, 3, out); /* in sequence: the bucket drains below the limit */
+    assert_int_equal(hyq_can_accept(&ctrl, &out[0]), HYQ_CAN_IDX_ENC_POS_LF);
     /* a single duplicate now and then never fills it */
-    hyq_can_endpoint_t r2;
-    hyq_can_endpoint_init(&r2, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_t c2, n2;
+    hyq_can_endpoint_init(&c2, HYQ_CAN_MASK_CTRL);
+    hyq_can_endpoint_init(&n2, HYQ_CAN_MASK_NODES);
     for (uint32_t k = 0; k < 200; k++) {
-        hyq_can_make_sync(&tx, k, &f);
-        assert_true(hyq_can_accept(&r2, &f) >= 0);
+        step_tick(&c2, &n2, k, out);
+        assert_true(hyq_can_accept(&c2, &out[0]) >= 0);
         if (k % 3 == 0)
-            assert_int_equal(hyq_can_accept(&r2, &f), HYQ_CAN_REJ_REPEATED);
+            assert_int_equal(hyq_can_accept(&c2, &out[0]), HYQ_CAN_REJ_REPEATED);
     }
-    assert_int_equal(r2.stats.counter_errors, 0);
+    assert_int_equal(c2.stats.counter_errors, 0);
+    assert_false(c2.flood);
 }
 
 typedef struct {
@@ -95,7 +113,7 @@ static void rig_init(rig_t *r)
     assert_int_equal(can_sim_nodes_init(&r->n, &w, err, sizeof(err)), 0);
     hyq_can_endpoint_init(&r->ctrl, HYQ_CAN_MASK_CTRL);
     hyq_can_frame_t f;
-    hyq_can_make_arm(&r->ctrl, HYQ_ARM_ARM, &f);
+    hyq_can_make_arm(&r->ctrl, HYQ_ARM_ARM, 0, &f);
     can_sim_nodes_on_frame(&r->n, &f, r->out);
     hyq_can_make_sync(&r->ctrl, 0, &f);
     can_sim_nodes_on_frame(&r->n, &f, r->out);
@@ -175,7 +193,7 @@ static void test_valve_watchdog_is_the_simulators_and_trips_as_in_ode(void **sta
 }
 
 /* After a silent controller (bus-off) time went on: a SYNC ahead advances the
- * physics that many ticks; a SYNC behind is stale and ignored. */
+ * physics that many ticks; a SYNC behind is stale: rejected and counted. */
 static void test_nodes_catch_up_after_a_silent_controller(void **state)
 {
     (void)state;
@@ -190,7 +208,11 @@ static void test_nodes_catch_up_after_a_silent_controller(void **state)
     assert_int_equal(sim_timeouts(r.n.sim, NULL), 1); /* the valves went to damping meanwhile */
     hyq_can_make_sync(&r.ctrl, 40, &f);
     assert_int_equal(can_sim_nodes_on_frame(&r.n, &f, r.out), 0);
-    assert_int_equal(r.n.tick_jumps, 1);
+    assert_int_equal(r.n.ep.stats.stale, 1);
+    assert_int_equal(r.n.tick, 51);
+    hyq_can_make_sync(&r.ctrl, 51 + HYQ_CAN_MAX_TICK_GAP + 1u, &f); /* further than any catch-up */
+    assert_int_equal(can_sim_nodes_on_frame(&r.n, &f, r.out), 0);
+    assert_int_equal(r.n.ep.stats.stale, 2);
     can_sim_nodes_free(&r.n);
 }
 

@@ -91,8 +91,8 @@ static void test_stale_counter_rejected(void **state)
     hyq_can_frame_t f;
     hyq_can_make_sync(&p.ctrl, 7, &f);
     assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_IDX_SYNC);
-    assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_REJ_REPEATED); /* replayed */
-    assert_int_equal(p.nodes.stats.repeated, 1);
+    assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_REJ_STALE); /* replayed: not ahead of the clock */
+    assert_int_equal(p.nodes.stats.stale, 1);
     hyq_can_frame_t next;
     hyq_can_make_sync(&p.ctrl, 8, &next);
     assert_int_equal(hyq_can_accept(&p.nodes, &next), HYQ_CAN_IDX_SYNC);
@@ -130,7 +130,7 @@ static void test_replayed_old_frame_does_not_poison_the_sequence(void **state)
         hyq_can_make_sync(&p.ctrl, k, &f);
         assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_IDX_SYNC);
     }
-    assert_int_equal(hyq_can_accept(&p.nodes, &old), HYQ_CAN_REJ_SEQUENCE); /* stale replay */
+    assert_int_equal(hyq_can_accept(&p.nodes, &old), HYQ_CAN_REJ_STALE); /* a replay of tick 0 */
     hyq_can_make_sync(&p.ctrl, 6, &f);
     assert_int_equal(hyq_can_accept(&p.nodes, &f), HYQ_CAN_IDX_SYNC);     /* still in sequence */
     uint32_t tick;
@@ -185,7 +185,7 @@ static void test_nodes_ignore_rejected_commands(void **state)
     hyq_can_endpoint_t ctrl;
     hyq_can_endpoint_init(&ctrl, HYQ_CAN_MASK_CTRL);
     hyq_can_frame_t f, out[CAN_SIM_MAX_REPLY], cmd[HYQ_NUM_LEGS];
-    hyq_can_make_arm(&ctrl, HYQ_ARM_ARM, &f);
+    hyq_can_make_arm(&ctrl, HYQ_ARM_ARM, 0, &f);
     assert_int_equal(can_sim_nodes_on_frame(&n, &f, out), HYQ_CAN_NUM_NODES - 1); /* ARM acknowledged */
     hyq_command_t c;
     for (int j = 0; j < HYQ_NUM_JOINTS; j++)

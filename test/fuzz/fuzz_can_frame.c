@@ -39,7 +39,7 @@ static void expect_near(float got, float v, float lo, float hi, float half_lsb)
     check(fabsf(got - want) <= half_lsb * 1.001f + 1e-6f * fabsf(want));
 }
 
-static uint32_t stats_total(const hyq_can_rx_stats_t *s)
+static uint64_t stats_total(const hyq_can_rx_stats_t *s)
 {
     return s->accepted + hyq_can_rejected(s) + s->ignored;
 }
@@ -72,11 +72,13 @@ static void check_decoded(int idx, const hyq_can_frame_t *f)
         check(tick <= 0xFFFFFFu);
         return;
     }
-    uint8_t req, st, fault, rej;
+    uint8_t req, st, fault, kind;
+    uint32_t count;
     if (hyq_can_read_arm(idx, f, &req) == 0)
         return;
-    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &rej);
-    check(node >= 0 && node < (int)HYQ_CAN_NUM_NODES && st <= 15u); /* every accepted frame is one of the kinds */
+    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &kind, &count);
+    check(node >= 0 && node < (int)HYQ_CAN_NUM_NODES && st <= 15u && kind <= 15u &&
+          count < HYQ_CAN_STAT_COUNT_MOD); /* every accepted frame is one of the kinds */
 }
 
 static void decode_stream(const uint8_t *data, size_t size)
@@ -92,7 +94,7 @@ static void decode_stream(const uint8_t *data, size_t size)
         memcpy(f.data, data + off + 5, 8);
         for (int e = 0; e < 2; e++) {
             const int idx = hyq_can_accept(&ends[e], &f);
-            check(idx < (int)HYQ_CAN_NUM_MESSAGES && idx >= HYQ_CAN_REJ_COUNTER_ERRORS);
+            check(idx < (int)HYQ_CAN_NUM_MESSAGES && idx >= HYQ_CAN_REJ_STALE);
             if (idx >= 0) {
                 check(f.len <= HYQ_CAN_MAX_DLEN);
                 check_decoded(idx, &f);
@@ -165,22 +167,26 @@ static void round_trip(const uint8_t *data, size_t size)
     for (int j = 0; j < HYQ_NUM_JOINTS; j++)
         expect_near(rc.tau[j], c.tau[j], -300.0f, 300.0f, 0.005f);
 
+    /* a first SYNC within a catch-up of the nodes' clock (0) is taken */
+    tick %= HYQ_CAN_MAX_TICK_GAP + 1u;
     hyq_can_frame_t f;
     uint32_t t2 = 0;
     hyq_can_make_sync(&ctrl, tick, &f);
     int idx = hyq_can_accept(&rx_nodes, &f);
-    check(idx >= 0 && hyq_can_read_sync(idx, &f, &t2) == 0 && t2 == (tick & 0xFFFFFFu));
+    check(idx >= 0 && hyq_can_read_sync(idx, &f, &t2) == 0 && t2 == tick && rx_nodes.tick == tick);
     uint8_t req = 0;
-    hyq_can_make_arm(&ctrl, (uint8_t)(hb[0] % 3u), &f);
+    hyq_can_make_arm(&ctrl, (uint8_t)(hb[0] % 3u), tick, &f);
     idx = hyq_can_accept(&rx_nodes, &f);
     check(idx >= 0 && hyq_can_read_arm(idx, &f, &req) == 0 && req == hb[0] % 3u);
     const unsigned node = 1u + hb[1] % (HYQ_CAN_NUM_NODES - 1u);
-    const uint8_t state = (uint8_t)(hb[2] % 5u), fault = (uint8_t)(hb[3] % 11u);
-    hyq_can_make_heartbeat(&nodes, node, state, fault, (uint32_t)hb[3] * 3u, &f);
+    const uint8_t state = (uint8_t)(hb[2] % 5u), fault = (uint8_t)(hb[3] % 12u);
+    const uint64_t count = (uint64_t)hb[3] * 0x1234567u;
+    hyq_can_make_heartbeat(&nodes, node, state, fault, hb[0] % HYQ_CAN_NUM_STAT_KINDS, count, &f);
     idx = hyq_can_accept(&rx_ctrl, &f);
-    uint8_t st, fa, rej;
-    check(idx >= 0 && hyq_can_read_heartbeat(idx, &f, &st, &fa, &rej) == (int)node);
-    check(st == state && fa == fault && rej == (hb[3] * 3u > 255u ? 255u : hb[3] * 3u));
+    uint8_t st, fa, kind;
+    uint32_t c28;
+    check(idx >= 0 && hyq_can_read_heartbeat(idx, &f, &st, &fa, &kind, &c28) == (int)node);
+    check(st == state && fa == fault && kind == hb[0] % HYQ_CAN_NUM_STAT_KINDS && c28 == count % HYQ_CAN_STAT_COUNT_MOD);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

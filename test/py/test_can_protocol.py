@@ -111,16 +111,27 @@ def frames(path):
 
 def test_every_c_frame_passes_cantools_e2e_and_decodes(vbus_trial):
     """Every frame the C code sent (both ends) checks with cantools' own
-    profile-2 CRC and decodes within its DBC range."""
+    profile-2 CRC over the frame extended by its tick (the freshness value:
+    the last SYNC's tick, or the ARM's own), names that tick (counter = tick
+    mod 16 in the 4 ms messages, the heartbeats' Tick = its low byte), and
+    decodes within its DBC range."""
     by_id = {m.frame_id: m for m in DB.messages}
     n = 0
     seen = set()
+    tick = 0
     for _t, arb, data in frames(vbus_trial / "frames.log"):
         m = by_id[arb]
         assert len(data) == m.length
-        did = (m.dbc.attributes["E2E_DataID"].value + (data[1] & 15)) & 0xFF
-        assert compute_profile2_crc(data, did) == data[0], m.name
         vals = m.decode(data, decode_choices=False)
+        if m.name == "SYNC":
+            tick = vals["Tick"]
+        fv = vals["Tick"] if m.name == "ARM" else tick
+        if m.cycle_time == 4:
+            assert data[1] & 15 == fv % 16, m.name
+        elif m.name.startswith("HEARTBEAT_"):
+            assert vals["Tick"] == fv % 256, m.name
+        did = (m.dbc.attributes["E2E_DataID"].value + (data[1] & 15)) & 0xFF
+        assert compute_profile2_crc(data + can_inspect.fv_bytes(fv), did) == data[0], m.name
         for s in m.signals:
             assert s.minimum - 1e-9 <= vals[s.name] <= s.maximum + 1e-9, (m.name, s.name)
         seen.add(m.name)

@@ -140,7 +140,7 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
         sync, cmd, pos = first[0x001], first[0x022], first[0x023]
         bad = [
             (0x022, bytes([cmd[0] ^ 0xFF]) + cmd[1:], False),   # VALVE_CMD_LF, bad CRC
-            (0x001, sync, False),                               # replayed SYNC: stale counter
+            (0x001, sync, False),                               # replayed SYNC: stale (behind the clock)
             (0x001, sync[:4], False),                           # SYNC, wrong length
             (0x7FF, b"\x01\x02", False),                        # unknown id
             (0x022, cmd, True),                                 # extended id
@@ -154,7 +154,7 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
     assert p.returncode == 0, p.stderr
     s = json.loads((tmp_path / "sim.json").read_text())
     c = json.loads((tmp_path / "c.json").read_text())
-    assert s["bad_crc"] >= 1 and s["bad_length"] >= 1 and s["repeated"] + s["wrong_sequence"] >= 1
+    assert s["bad_crc"] >= 1 and s["bad_length"] >= 1 and s["stale"] >= 1
     assert s["unknown_id"] >= 2 and c["unknown_id"] >= 2 and c["bad_crc"] >= 1
     assert s["missed_commands"] == 0 and c["timeouts"] == 0
     ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=4", "--out=%s" % (tmp_path / "v"),

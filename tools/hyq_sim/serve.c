@@ -128,9 +128,10 @@ void serve_report(const sim_options_t *o, const can_sim_nodes_t *nodes, const ca
     const rate_stats_t *rs = &res->rate;
     const double rate = rs->n > 0 ? 1.0 / rs->mean : 0.0;
     const double jitter = rs->n > 1 ? sqrt(rs->m2 / (rs->n - 1.0)) : 0.0;
-    const uint32_t rejected = hyq_can_rejected(&nodes->ep.stats);
+    const uint64_t rejected = hyq_can_rejected(&nodes->ep.stats);
     if (!o->quiet) {
-        fprintf(stderr, "hyq_sim: %u ticks, %u frames rejected, %.1f s wall", nodes->tick, rejected, res->wall_s);
+        fprintf(stderr, "hyq_sim: %u ticks, %llu frames rejected, %.1f s wall", nodes->tick,
+                (unsigned long long)rejected, res->wall_s);
         if (o->realtime)
             fprintf(stderr, ", %.2f Hz achieved, period jitter %.3f ms (max deviation %.3f ms), %ld overruns", rate,
                     jitter * 1e3, rs->max_dev * 1e3, rs->overruns);
@@ -147,11 +148,11 @@ void serve_report(const sim_options_t *o, const can_sim_nodes_t *nodes, const ca
     json_string(&j, "bus", o->bus);
     json_int(&j, "ticks", nodes->tick);
     json_int(&j, "syncs", (long long)nodes->syncs);
-    json_int(&j, "tick_jumps", (long long)nodes->tick_jumps);
     json_int(&j, "missed_commands", (long long)nodes->missed_commands);
     json_int(&j, "ticks_caught_up", (long long)nodes->ticks_caught_up);
     json_int(&j, "valve_timeouts", st.valve_timeouts);
     can_stats_json(&j, &nodes->ep.stats, &tr->health);
+    json_bool(&j, "frame_flood", nodes->ep.flood);
     json_begin_object(&j, "injected");
     json_int(&j, "corrupted", (long long)o->ff.counts.corrupted);
     json_int(&j, "dropped", (long long)o->ff.counts.dropped);

@@ -45,11 +45,50 @@ def crc8_autosar(data, crc=0xFF, final=True):
     return crc ^ 0xFF if final else crc
 
 
-def e2e_crc(payload, data_id):
-    """Byte 0 of a protected frame: CRC over bytes 1.. then DataIDList[counter]."""
+TICK_MASK = 0xFFFFFF
+
+
+def fv_bytes(tick):
+    """The freshness value in the CRC: the 24-bit tick, most significant byte first."""
+    return bytes([(tick >> 16) & 0xFF, (tick >> 8) & 0xFF, tick & 0xFF])
+
+
+def e2e_crc(payload, data_id, fv=None):
+    """Byte 0 of a protected frame: AUTOSAR E2E profile 2 over bytes 1.. of
+    the frame extended by the freshness value (the tick `fv`, when given),
+    then DataIDList[counter]."""
     counter = payload[1] & 0x0F
-    crc = crc8_autosar(payload[1:], final=False)
+    data = bytes(payload[1:]) + (fv_bytes(fv) if fv is not None else b"")
+    crc = crc8_autosar(data, final=False)
     return crc8_autosar([(data_id + counter) & 0xFF], crc)
+
+
+def get_bits(data, start, length):
+    """Little-endian signal bits [start, start + length) of a payload (DBC @1)."""
+    return (int.from_bytes(bytes(data), "little") >> start) & ((1 << length) - 1)
+
+
+class Freshness:
+    """How a message names its control tick (docs/can_protocol.md): its Tick
+    signal (SYNC, ARM: the whole tick; heartbeats: its low byte) or its counter
+    (the tick mod 16, messages sent once per tick)."""
+
+    def __init__(self, msg, tick_ms):
+        sig = next((s for s in msg.signals if s.name == "Tick"), None)
+        self.start, self.bits = (sig.start, sig.length) if sig else (8, 4)
+        self.tick_counter = (msg.cycle_time or 0) == tick_ms
+        self.full = self.bits >= 24
+
+    def candidates(self, data, tick):
+        """The ticks this frame may belong to, seen from a bus whose clock is at
+        `tick`: the one named in full, or the nearest ticks below and above
+        with the named low bits (a capture may have missed SYNCs)."""
+        low = get_bits(data, self.start, self.bits)
+        if self.full:
+            return [low & TICK_MASK]
+        mod = 1 << self.bits
+        below = (tick - ((tick - low) % mod)) & TICK_MASK
+        return [below, (below + mod) & TICK_MASK]
 
 
 # ---------------------------------------------------------------- bus load
@@ -110,9 +149,14 @@ class Inspector:
         self.db = db
         self.by_id = {m.frame_id: m for m in db.messages}
         self.ids = {m.frame_id: data_id(m) for m in db.messages}
+        tick_ms = db.get_message_by_name("SYNC").cycle_time
+        self.fresh = {m.frame_id: Freshness(m, tick_ms) for m in db.messages}
+        self.tick = 0                               # the bus's clock: the last SYNC's tick
         self.count = collections.Counter()
         self.first, self.last = {}, {}
         self.last_counter = {}
+        self.last_tick = {}
+        self.stale = collections.Counter()
         self.crc_errors = collections.Counter()
         self.gaps = collections.Counter()          # counter jumps
         self.lost = collections.Counter()          # frames missing according to the counters
@@ -150,19 +194,39 @@ class Inspector:
         if n != m.length:
             self.bad_length[name] += 1
             return
-        if e2e_crc(data, self.ids[arb_id]) != data[0]:
+        fr = self.fresh[arb_id]
+        tick = next((k for k in fr.candidates(data, self.tick) if e2e_crc(data, self.ids[arb_id], k) == data[0]),
+                    None)
+        if tick is None:
             self.crc_errors[name] += 1
             return
-        c = data[1] & 0x0F
-        prev = self.last_counter.get(name)
-        if prev is not None:
-            d = (c - prev) & 0x0F
-            if d == 0:
-                self.repeats[name] += 1
-            elif d != 1:
-                self.gaps[name] += 1
-                self.lost[name] += d - 1
-        self.last_counter[name] = c
+        if name == "SYNC":
+            ahead = (tick - self.tick) & TICK_MASK
+            if self.count["SYNC"] > 1 and not 0 < ahead <= 15000:
+                self.stale[name] += 1
+                return
+            self.tick = tick
+        elif name == "ARM":
+            pass                                    # the controller's tick when it sent it
+        elif tick != self.tick:
+            if (tick - self.tick) & TICK_MASK > TICK_MASK // 2:
+                self.stale[name] += 1               # a frame of an earlier tick
+                return
+            self.tick = tick                        # the capture missed the SYNC of this tick
+        if fr.tick_counter:
+            prev = self.last_tick.get(name)
+            d = None if prev is None else (tick - prev) & TICK_MASK
+            self.last_tick[name] = tick
+        else:
+            c = data[1] & 0x0F
+            prev = self.last_counter.get(name)
+            d = None if prev is None else (c - prev) & 0x0F
+            self.last_counter[name] = c
+        if d == 0:
+            self.repeats[name] += 1
+        elif d is not None and d != 1:
+            self.gaps[name] += 1
+            self.lost[name] += d - 1
         if name in self.plot_msgs:
             try:
                 vals = m.decode(bytes(data), decode_choices=False)
@@ -193,10 +257,12 @@ class Inspector:
             span = self.last.get(m.name, 0) - self.first.get(m.name, 0)
             msgs.append({"name": m.name, "id": m.frame_id, "frames": n,
                          "rate_hz": (n - 1) / span if n > 1 and span > 0 else 0.0,
-                         "crc_errors": self.crc_errors[m.name], "counter_gaps": self.gaps[m.name],
+                         "crc_errors": self.crc_errors[m.name], "stale": self.stale[m.name],
+                         "counter_gaps": self.gaps[m.name],
                          "lost": self.lost[m.name], "repeated": self.repeats[m.name],
                          "bad_length": self.bad_length[m.name], "decode_errors": self.decode_errors[m.name]})
-        errors = (sum(self.crc_errors.values()) + sum(self.gaps.values()) + sum(self.repeats.values())
+        errors = (sum(self.crc_errors.values()) + sum(self.stale.values()) + sum(self.gaps.values())
+                  + sum(self.repeats.values())
                   + sum(self.bad_length.values()) + sum(self.decode_errors.values()) + sum(self.unknown.values()))
         syncs = self.count.get("SYNC", 0)
         tick_s = syncs / TICK_HZ  # lock-step: the bus time the trial stands for
@@ -208,7 +274,8 @@ class Inspector:
             "bus_load_at_250hz_nominal_pct": 100.0 * self.bits_nominal / (rate * tick_s) if syncs else 0.0,
             "bus_load_worst_pct": 100.0 * self.bits_worst / (rate * dur) if dur > 0 else 0.0,
             "bus_load_nominal_pct": 100.0 * self.bits_nominal / (rate * dur) if dur > 0 else 0.0,
-            "crc_errors": sum(self.crc_errors.values()), "counter_gaps": sum(self.gaps.values()),
+            "crc_errors": sum(self.crc_errors.values()), "stale": sum(self.stale.values()),
+            "counter_gaps": sum(self.gaps.values()),
             "lost": sum(self.lost.values()), "repeated": sum(self.repeats.values()),
             "bad_length": sum(self.bad_length.values()), "decode_errors": sum(self.decode_errors.values()),
             "unknown_ids": dict(self.unknown), "errors": errors,
