@@ -31,13 +31,18 @@ typedef struct hal_fault_spec hal_fault_spec_t; /* hal_fault.h */
 /* What the world side reports about itself (summary.json "hal_health"): the
  * valve watchdog's trips and the bus faults, each with the tick it was first
  * seen (CMD_TIMEOUT, BUS_OFF, FRAME_ERRORS, SIM_LOST: fault_codes.h). */
-#define HAL_HEALTH_MAX_FAULTS 4
+#define HAL_HEALTH_MAX_FAULTS 6
+#define HAL_HEALTH_MAX_RX 16
 typedef struct {
     int n_faults;
     struct { uint8_t code; uint32_t tick; } faults[HAL_HEALTH_MAX_FAULTS]; /* in the order seen */
     int64_t valve_timeouts;       /* trips of the valve watchdog; -1 = not known here */
     /* bus backends only (0 otherwise) */
-    uint64_t frames_rejected, frames_lost;
+    uint64_t frames_rejected, frames_lost; /* both ends together */
+    /* every received frame by outcome (accepted, and each cause of
+     * rejection), at the controller's end and at the nodes' (as they report) */
+    int n_rx;
+    struct { const char *name; uint64_t ctrl, nodes; } rx[HAL_HEALTH_MAX_RX];
     uint64_t ticks_degraded;      /* ticks that went on without every sensor frame */
     uint64_t ticks_silent;        /* ticks without any frame (bus up) */
     uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks; /* injected */
@@ -59,6 +64,10 @@ typedef struct {
      * killing the simulator process; drop and dup at the frame level): 0, or
      * -ENOTSUP (h->error may say why). */
     int  (*inject)(hal_t *h, const hal_fault_spec_t *fault);
+    /* Optional.  The trial is over: the world side stops (over the bus:
+     * SHUTDOWN) and the backend gathers its final counts for health();
+     * close() follows (and finishes first when this was not called). */
+    void (*finish)(hal_t *h);
     void (*close)(hal_t *h);
     /* Optional.  The world side's own faults and counters so far. */
     int  (*health)(hal_t *h, hal_health_t *out);
@@ -109,5 +118,8 @@ static inline const char *hal_name(const hal_t *h) { return h->ops->name; }
 /* The registry's backends that have an optional operation, as "--hal=a or
  * --hal=b" (for messages: the list is never typed by hand). */
 void hal_backends_with(hal_op_t op, char *buf, size_t len);
+/* Optional: the trial is over (over the bus: SHUTDOWN, the nodes' final counts). */
+static inline void hal_finish(hal_t *h)
+{ if (h->ops && h->ops->finish) h->ops->finish(h); }
 
 #endif

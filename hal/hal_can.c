@@ -88,7 +88,7 @@ typedef struct {
     hyq_sensors_t last;           /* every sensor group's last received value */
     uint32_t silent_ticks;        /* ticks in a row without any frame */
     uint64_t ticks_degraded, ticks_silent;
-    int bus_off;
+    int bus_off, finished;
     hal_health_t faults;          /* only n_faults / faults[] used: the bus faults seen */
     /* injected faults (--fault=...), active between connect and shutdown */
     can_ff_t ff;
@@ -616,7 +616,7 @@ static void write_stats(const hal_bus_t *b)
 #define NODE_STAT(value, NAME, field) nodes.field = nodes_stat(b, value);
     HYQ_CAN_STAT_KINDS(NODE_STAT)
 #undef NODE_STAT
-    char line[2400];
+    char line[3200];
     json_out_t j;
     json_init_line(&j, line, sizeof(line));
     json_begin_object(&j, NULL);
@@ -632,6 +632,11 @@ static void write_stats(const hal_bus_t *b)
     json_begin_object(&j, "nodes");
     can_stats_rx_json(&j, &nodes);
     json_end_object(&j);
+    if (b->vbus) { /* in process we also know the nodes' counts without the bus */
+        json_begin_object(&j, "nodes_local");
+        can_stats_rx_json(&j, &b->nodes.ep.stats);
+        json_end_object(&j);
+    }
     json_number(&j, "rtt_mean_us", b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0);
     json_int(&j, "rtt_max_us", (long long)b->rtt_max_us);
     json_begin_object(&j, "injected");
@@ -671,21 +676,31 @@ static void read_final_report(hal_bus_t *b)
     }
 }
 
+/* The end of the trial: SHUTDOWN (the nodes stop; ./hyq_sim exits), the
+ * nodes' final report, the statistics. */
+static void bus_finish(hal_t *h)
+{
+    hal_bus_t *b = h->priv;
+    if (!b || b->finished || !b->tr.ops)
+        return;
+    b->finished = 1;
+    b->faults_on = 0; /* SHUTDOWN must get through */
+    b->have_dup_rx = 0;
+    hyq_can_frame_t f;
+    hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, b->tick, &f);
+    if (bus_send(b, &f) == 0)
+        read_final_report(b);
+    write_stats(b);
+}
+
 static void bus_close(hal_t *h)
 {
     hal_bus_t *b = h->priv;
     if (!b)
         return;
-    b->faults_on = 0; /* SHUTDOWN must get through */
-    b->have_dup_rx = 0;
-    if (b->tr.ops) {
-        hyq_can_frame_t f;
-        hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, b->tick, &f); /* the nodes stop; ./hyq_sim exits */
-        if (bus_send(b, &f) == 0)
-            read_final_report(b);
-        write_stats(b);
+    bus_finish(h);
+    if (b->tr.ops)
         can_close(&b->tr);
-    }
     if (b->log)
         fclose(b->log);
     if (b->vbus) {
@@ -713,19 +728,20 @@ static int bus_health(hal_t *h, hal_health_t *out)
     const hal_bus_t *b = h->priv;
     *out = b->faults;
     out->valve_timeouts = -1;
-    uint64_t rejected = hyq_can_rejected(&b->ep.stats), lost = b->ep.stats.lost;
-    if (b->vbus) { /* the nodes are in this process: their own counts */
+    if (b->vbus) { /* the simulator is in this process */
         hyq_sim_state_t st;
         hyq_sim_read(b->nodes.sim, &st);
         out->valve_timeouts = st.valve_timeouts;
-        rejected += hyq_can_rejected(&b->nodes.ep.stats);
-        lost += b->nodes.ep.stats.lost;
-    } else { /* from their heartbeats */
-        rejected += nodes_rejected(b);
-        lost += nodes_stat(b, HYQ_CAN_STAT_KIND_LOST);
     }
-    out->frames_rejected = rejected;
-    out->frames_lost = lost;
+    /* the nodes' counts as they reported them over the bus (vbus too: the same path) */
+    out->frames_rejected = hyq_can_rejected(&b->ep.stats) + nodes_rejected(b);
+    out->frames_lost = b->ep.stats.lost + nodes_stat(b, HYQ_CAN_STAT_KIND_LOST);
+    out->n_rx = (int)HYQ_CAN_NUM_STAT_KINDS;
+    for (unsigned k = 0; k < HYQ_CAN_NUM_STAT_KINDS && k < HAL_HEALTH_MAX_RX; k++) {
+        out->rx[k].name = hyq_can_stat_name(k);
+        out->rx[k].ctrl = hyq_can_stat(&b->ep.stats, k);
+        out->rx[k].nodes = nodes_stat(b, k);
+    }
     out->ticks_degraded = b->ticks_degraded;
     out->ticks_silent = b->ticks_silent;
     out->frames_corrupted = b->ff.counts.corrupted;
@@ -743,6 +759,7 @@ const hal_ops_t hal_can_ops = {
     .write_command = bus_write_command,
     .ground_truth = NULL,
     .inject = bus_inject,
+    .finish = bus_finish,
     .close = bus_close,
     .health = bus_health,
 };
@@ -755,6 +772,7 @@ const hal_ops_t hal_vbus_ops = {
     .write_command = bus_write_command,
     .ground_truth = NULL,
     .inject = bus_inject,
+    .finish = bus_finish,
     .close = bus_close,
     .health = bus_health,
 };

@@ -265,6 +265,12 @@ static int fault_health(hal_t *h, hal_health_t *out)
     return hal_health(s->inner, out);
 }
 
+static void fault_finish(hal_t *h)
+{
+    fault_state_t *s = h->priv;
+    hal_finish(s->inner);
+}
+
 static void fault_close(hal_t *h)
 {
     fault_state_t *s = h->priv;
@@ -281,6 +287,7 @@ static const hal_ops_t hal_fault_ops = {
     .read_sensors = fault_read_sensors,
     .write_command = fault_write_command,
     .ground_truth = fault_ground_truth,
+    .finish = fault_finish,
     .close = fault_close,
     .health = fault_health,
 };

@@ -157,6 +157,10 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
     assert s["bad_crc"] >= 1 and s["bad_length"] >= 1 and s["stale"] >= 1
     assert s["unknown_id"] >= 2 and c["unknown_id"] >= 2 and c["bad_crc"] >= 1
     assert s["missed_commands"] == 0 and c["timeouts"] == 0
+    # the summary shows both ends' counts by cause; the simulator's arrived over
+    # the bus (heartbeats, the final report) and equal its own
+    rx = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]["received"]
+    assert rx["nodes"] == {k: s[k] for k in rx["nodes"]} and rx["controller"] == {k: c[k] for k in rx["controller"]}
     ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=4", "--out=%s" % (tmp_path / "v"),
                           "--no-plots", "--quiet"], cwd=str(REPO), capture_output=True, text=True, timeout=LIVENESS)
     assert ref.returncode == 0

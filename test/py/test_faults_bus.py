@@ -132,3 +132,29 @@ def test_hyq_sim_bad_input_is_one_line_and_exit_2(args, needle):
 ])
 def test_can_backend_bad_input_is_one_line_and_exit_2(tmp_path, hal, needle):
     one_line_exit_2([str(CTRL), "--hal=" + hal, "--out=%s" % tmp_path, "--no-plots", "--quiet"], "hyq_ctrl", needle)
+
+
+def test_rejections_are_counted_by_cause_at_both_ends_without_saturating(tmp_path):
+    """Every received frame by outcome, at the controller and at the nodes;
+    the nodes' counts arrive over the bus (heartbeats, the final report at
+    SHUTDOWN) and equal what the nodes counted themselves, well beyond the
+    255 a saturating byte would allow."""
+    out = tmp_path / "f"
+    stats = tmp_path / "stats.json"
+    args = [str(CTRL), "--hal=vbus:stats=%s" % stats, "--mode=target", "--duration=10", "--seed=2", "--out=%s" % out,
+            "--no-plots", "--quiet", "--fault=dup:0.3", "--fault=corrupt:0.01"]
+    p = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "summary.json").read_text())["hal_health"]
+    st = json.loads(stats.read_text())
+    rx = s["received"]
+    assert set(rx) == {"controller", "nodes"}
+    causes = ("unknown_id", "bad_length", "bad_crc", "stale", "repeated", "wrong_sequence", "counter_errors", "bad_mac")
+    for end in ("controller", "nodes"):
+        assert set(causes) | {"accepted", "lost"} == set(rx[end]), end
+        assert rx[end]["repeated"] > 255 and rx[end]["bad_crc"] > 0, (end, rx[end])   # dup copies, bit flips
+    assert {k: v for k, v in st["nodes"].items() if k != "rejected"} == rx["nodes"]    # reported == counted
+    assert st["nodes"] == st["nodes_local"]
+    assert {k: st[k] for k in rx["controller"]} == rx["controller"]
+    assert s["frames_rejected"] == sum(rx[e][c] for e in rx for c in causes)
+    assert s["frames_rejected"] == s["frames_corrupted"] + s["frames_duplicated"]     # each injected fault, once

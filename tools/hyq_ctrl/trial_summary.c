@@ -58,6 +58,16 @@ void summary_hal_health(json_out_t *j, const hal_health_t *hh, double dt)
     };
     for (size_t i = 0; i < sizeof(counters) / sizeof(counters[0]); i++)
         json_int(j, counters[i].key, (long long)counters[i].v);
+    if (hh->n_rx > 0) { /* every received frame by outcome, at both ends of the bus */
+        json_begin_object(j, "received");
+        for (int end = 0; end < 2; end++) {
+            json_begin_object(j, end == 0 ? "controller" : "nodes");
+            for (int i = 0; i < hh->n_rx; i++)
+                json_int(j, hh->rx[i].name, (long long)(end == 0 ? hh->rx[i].ctrl : hh->rx[i].nodes));
+            json_end_object(j);
+        }
+        json_end_object(j);
+    }
     json_end_object(j);
 }
 
@@ -135,6 +145,7 @@ static void summary_json(json_out_t *j, trial_t *t)
     if (t->hal_error)
         json_string(j, "hal_error", strerror(-t->hal_error));
     summary_controller_faults(j, &t->ctrl.safety, dt);
+    hal_finish(&t->hal); /* the world stops; over the bus the nodes send their final counts */
     hal_health_t hh;
     if (hal_health(&t->hal, &hh) == 0)
         summary_hal_health(j, &hh, dt);
