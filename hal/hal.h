@@ -45,7 +45,7 @@ typedef struct {
     struct { const char *name; uint64_t ctrl, nodes; } rx[HAL_HEALTH_MAX_RX];
     uint64_t ticks_degraded;      /* ticks that went on without every sensor frame */
     uint64_t ticks_silent;        /* ticks without any frame (bus up) */
-    uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks; /* injected */
+    uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks, frames_replayed; /* injected */
 } hal_health_t;
 
 typedef struct {

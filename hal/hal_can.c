@@ -95,6 +95,9 @@ typedef struct {
     int faults_on;
     hyq_can_frame_t dup_rx;
     int have_dup_rx;
+    /* replay: the attacker's frames for the controller, read ahead of the bus */
+    hyq_can_frame_t replay_rx[2 * HYQ_CAN_NUM_MESSAGES];
+    int replay_n, replay_next;
 } hal_bus_t;
 
 /* Injected faults act from the second tick on: the controller starts from
@@ -150,6 +153,8 @@ static int bus_send_raw(hal_bus_t *b, const hyq_can_frame_t *f)
         int rc = can_send(&b->tr, f);
         if (rc == 0 && b->vbus)
             log_frame(b, f);
+        if (rc == 0)
+            can_ff_record(&b->ff, b->tick, f);
         if (rc != -EAGAIN)
             return rc;
         if (b->vbus || mono_ms() > end)
@@ -183,12 +188,19 @@ static int bus_send(hal_bus_t *b, const hyq_can_frame_t *f)
  * 2 = a frame arrived but the injector dropped it (its id is in *f), -errno. */
 static int bus_recv(hal_bus_t *b, hyq_can_frame_t *f, uint64_t *ts)
 {
+    if (b->replay_next < b->replay_n) { /* an attacker's frames were on the bus first */
+        *f = b->replay_rx[b->replay_next++];
+        *ts = 0;
+        return 1;
+    }
     if (b->have_dup_rx) {
         *f = b->dup_rx;
         b->have_dup_rx = 0;
         return 1;
     }
     int r = can_recv(&b->tr, f, ts);
+    if (r == 1)
+        can_ff_record(&b->ff, b->tick, f);
     if (r != 1 || !faulting(b))
         return r;
     const int copies = can_ff_filter(&b->ff, f);
@@ -479,6 +491,15 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         b->tr.health.state = CAN_BUS_ERROR_ACTIVE;
     }
     drain(b, 1);
+    if (faulting(b)) { /* replay: recorded frames reach both ends ahead of this tick's genuine ones */
+        hyq_can_frame_t rp[2 * HYQ_CAN_NUM_MESSAGES];
+        const int n = can_ff_replay(&b->ff, b->tick, 1, rp, (int)(sizeof(rp) / sizeof(rp[0])));
+        for (int i = 0; i < n; i++)
+            bus_send_raw(b, &rp[i]);
+        b->replay_n = can_ff_replay(&b->ff, b->tick, 0, b->replay_rx,
+                                    (int)(sizeof(b->replay_rx) / sizeof(b->replay_rx[0])));
+        b->replay_next = 0;
+    }
     hyq_can_make_sync(&b->ep, b->tick, &f);
     const uint64_t t_sync = wall_us();
     int rc = bus_send(b, &f);
@@ -645,6 +666,7 @@ static void write_stats(const hal_bus_t *b)
     json_int(&j, "duplicated", (long long)b->ff.counts.duplicated);
     json_int(&j, "busoff_ticks", (long long)b->ff.counts.busoff_ticks);
     json_int(&j, "busoff_frames", (long long)b->ff.counts.busoff_frames);
+    json_int(&j, "replayed", (long long)b->ff.counts.replayed);
     json_end_object(&j);
     json_end_object(&j);
     if (b->stats_path[0]) {
@@ -748,6 +770,7 @@ static int bus_health(hal_t *h, hal_health_t *out)
     out->frames_dropped = b->ff.counts.dropped;
     out->frames_duplicated = b->ff.counts.duplicated;
     out->busoff_ticks = b->ff.counts.busoff_ticks;
+    out->frames_replayed = b->ff.counts.replayed;
     return 0;
 }
 

@@ -70,6 +70,7 @@ int hal_fault_parse(const char *text, hal_fault_spec_t *out, char *err, size_t e
         { "corrupt", HAL_FAULT_CORRUPT, 1, 1, "corrupt:PROB" },
         { "busoff", HAL_FAULT_BUSOFF, 2, 2, "busoff:AT:FOR" },
         { "kill-sim", HAL_FAULT_KILL_SIM, 1, 1, "kill-sim:AT" },
+        { "replay", HAL_FAULT_REPLAY, 1, 2, "replay:AT[:FOR]" },
     };
     char buf[128], *tok[6];
     int ntok = 0;
@@ -127,6 +128,10 @@ int hal_fault_parse(const char *text, hal_fault_spec_t *out, char *err, size_t e
         case HAL_FAULT_KILL_SIM:
             bad = bad || parse_num(tok[1], 0, 1e9, &out->at_s);
             break;
+        case HAL_FAULT_REPLAY:
+            out->for_s = 1.0;
+            bad = bad || parse_num(tok[1], 0, 1e9, &out->at_s) || (nargs > 1 && parse_num(tok[2], 0, 1e9, &out->for_s));
+            break;
         }
         if (bad) {
             snprintf(err, errlen, "--fault=%.60s: expected %s", text, KINDS[k].usage);
@@ -134,7 +139,7 @@ int hal_fault_parse(const char *text, hal_fault_spec_t *out, char *err, size_t e
         }
         return 0;
     }
-    snprintf(err, errlen, "--fault=%.60s: unknown kind '%.20s' (delay, drop, dup, freeze, nan, push, corrupt, busoff, kill-sim)",
+    snprintf(err, errlen, "--fault=%.60s: unknown kind '%.20s' (delay, drop, dup, freeze, nan, push, corrupt, busoff, kill-sim, replay)",
              text, tok[0]);
     return -1;
 }
@@ -304,7 +309,7 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
     for (int i = 0; i < n; i++) {
         const hal_fault_spec_t *f = &faults[i];
         const int bus_only = f->kind == HAL_FAULT_CORRUPT || f->kind == HAL_FAULT_BUSOFF ||
-                             f->kind == HAL_FAULT_KILL_SIM;
+                             f->kind == HAL_FAULT_KILL_SIM || f->kind == HAL_FAULT_REPLAY;
         /* drop and dup: at the frame level when the backend has frames (the
          * counter check then sees the duplicates), else here on the structs */
         const int frame_level = f->kind == HAL_FAULT_DROP || f->kind == HAL_FAULT_DUP;
@@ -313,7 +318,10 @@ int hal_fault_wrap(hal_t *outer, hal_t *inner, const hal_fault_spec_t *faults, i
             int rc = hal_inject(inner, f);
             in_backend[i] = rc == 0;
             if (rc != 0 && bus_only) {
-                const char *kind = f->kind == HAL_FAULT_CORRUPT ? "corrupt" : f->kind == HAL_FAULT_BUSOFF ? "busoff" : "kill-sim";
+                const char *kind = f->kind == HAL_FAULT_CORRUPT   ? "corrupt"
+                                   : f->kind == HAL_FAULT_BUSOFF  ? "busoff"
+                                   : f->kind == HAL_FAULT_REPLAY  ? "replay"
+                                                                  : "kill-sim";
                 char which[128];
                 hal_backends_with(HAL_OP_INJECT, which, sizeof(which));
                 if (inner->error[0])

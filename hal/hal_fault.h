@@ -13,6 +13,7 @@
  *   corrupt:PROB              bit flips in frames       } bus backends only
  *   busoff:AT:FOR             the CAN controller bus-off } (vbus, can:IFACE)
  *   kill-sim:AT               the simulator process dies }
+ *   replay:AT[:FOR]           an attacker replays recorded frames (default FOR 1 s) }
  *
  * On a backend with frames (vbus, can:IFACE) drop and dup are handed to its
  * `inject` op too and act per frame (hal/can/can_frame_faults.h): a copy is
@@ -32,7 +33,7 @@
 
 typedef enum {
     HAL_FAULT_DELAY, HAL_FAULT_DROP, HAL_FAULT_DUP, HAL_FAULT_FREEZE, HAL_FAULT_NAN,
-    HAL_FAULT_PUSH, HAL_FAULT_CORRUPT, HAL_FAULT_BUSOFF, HAL_FAULT_KILL_SIM
+    HAL_FAULT_PUSH, HAL_FAULT_CORRUPT, HAL_FAULT_BUSOFF, HAL_FAULT_KILL_SIM, HAL_FAULT_REPLAY
 } hal_fault_kind_t;
 
 struct hal_fault_spec {

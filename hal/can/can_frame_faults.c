@@ -7,6 +7,7 @@
 
 #include "can/hyq_can.h"
 #include "rng.h"
+#include "hyq_can_map.h"
 
 void can_ff_init(can_ff_t *ff, uint64_t seed)
 {
@@ -35,6 +36,12 @@ int can_ff_add(can_ff_t *ff, const hal_fault_spec_t *f, double tick_s)
         ff->busoff_to = to_tick(f->at_s + f->for_s, tick_s);
         break;
     case HAL_FAULT_KILL_SIM: ff->kill_at = to_tick(f->at_s, tick_s); break;
+    case HAL_FAULT_REPLAY:
+        ff->replay_from = to_tick(f->at_s, tick_s);
+        ff->replay_to = to_tick(f->at_s + f->for_s, tick_s);
+        if (ff->replay_from < CAN_FF_REPLAY_DEPTH)
+            ff->replay_from = CAN_FF_REPLAY_DEPTH; /* something to record first */
+        break;
     default: return -ENOTSUP;
     }
     ff->any = 1;
@@ -72,4 +79,32 @@ int can_ff_bus_off(const can_ff_t *ff, uint32_t tick)
 int can_ff_sim_dead(const can_ff_t *ff, uint32_t tick)
 {
     return tick >= ff->kill_at;
+}
+
+void can_ff_record(can_ff_t *ff, uint32_t tick, const hyq_can_frame_t *f)
+{
+    const int idx = hyq_can_msg_index(f->id);
+    if (ff->replay_from == ff->replay_to || idx < 0 || 
+        hyq_can_msg_cycle_ms(idx) != HYQ_CAN_TICK_MS || tick >= ff->replay_from ||
+        tick + CAN_FF_REPLAY_DEPTH < ff->replay_from)
+        return;
+    if (ff->rec[idx].n < CAN_FF_REPLAY_DEPTH)
+        ff->rec[idx].f[ff->rec[idx].n++] = *f;
+}
+
+int can_ff_replay(can_ff_t *ff, uint32_t tick, int to_nodes, hyq_can_frame_t *out, int max)
+{
+    if (tick < ff->replay_from || tick >= ff->replay_to)
+        return 0;
+    int k = 0;
+    const uint32_t turn = tick - ff->replay_from;
+    for (int idx = 0; idx < (int)HYQ_CAN_NUM_MESSAGES; idx++) {
+        const uint32_t n = ff->rec[idx].n;
+        if (n == 0 || (hyq_can_msg_sender(idx) == HYQ_CAN_NODE_CTRL) != (to_nodes != 0))
+            continue;
+        for (uint32_t i = 0; i < CAN_FF_REPLAY_PER_TICK && k < max; i++, k++)
+            out[k] = ff->rec[idx].f[(CAN_FF_REPLAY_PER_TICK * turn + i) % n];
+    }
+    ff->counts.replayed += (uint64_t)k;
+    return k;
 }

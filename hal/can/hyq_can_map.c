@@ -14,6 +14,7 @@
 
 typedef struct {
     uint32_t id;
+    uint16_t cycle_ms;
     uint8_t len, data_id, sender, receivers;
     uint8_t tick_start, tick_bits;   /* the Tick signal (0 bits: none) */
     uint8_t tick_counter;            /* counter = tick mod 16 (sent once per tick) */
@@ -22,7 +23,7 @@ typedef struct {
 
 static const msg_info_t MSGS[HYQ_CAN_NUM_MESSAGES] = {
 #define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx, tstart, tbits, tcounter) \
-    { id, len, data_id, sender, rx, tstart, tbits, tcounter, #NAME },
+    { id, cycle, len, data_id, sender, rx, tstart, tbits, tcounter, #NAME },
     HYQ_CAN_MESSAGES(MSG_ROW)
 #undef MSG_ROW
 };
@@ -143,6 +144,16 @@ const char *hyq_can_msg_name(int idx)
 uint32_t hyq_can_msg_id(int idx)
 {
     return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].id : 0u;
+}
+
+unsigned hyq_can_msg_sender(int idx)
+{
+    return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].sender : 0u;
+}
+
+unsigned hyq_can_msg_cycle_ms(int idx)
+{
+    return idx >= 0 && idx < (int)HYQ_CAN_NUM_MESSAGES ? MSGS[idx].cycle_ms : 0u;
 }
 
 /* Counts a rejection of a message that passed the id and length checks. */

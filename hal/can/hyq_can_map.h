@@ -114,6 +114,8 @@ const char *hyq_can_stat_name(unsigned kind);
 int hyq_can_msg_index(uint32_t id);
 const char *hyq_can_msg_name(int idx);
 uint32_t hyq_can_msg_id(int idx);
+unsigned hyq_can_msg_sender(int idx);   /* HYQ_CAN_NODE_* */
+unsigned hyq_can_msg_cycle_ms(int idx); /* 0: event-driven */
 
 /* Checks a received frame (id, length, CRC and freshness for its tick,
  * counter) and counts the outcome.  Returns the message index (>= 0: act on

@@ -94,6 +94,35 @@ def test_frame_errors_when_a_counter_bucket_overflows(tmp_path):
     assert "FRAME_ERRORS" in hal_faults(s)
 
 
+def test_replayed_frames_with_every_counter_are_all_rejected_and_trip_frame_flood(tmp_path):
+    """replay:5:1 -- an attacker records the frames of every 4 ms message of
+    the 16 ticks before 5 s (every counter value) and for 1 s replays two per
+    message and tick towards their receivers, ahead of the genuine frames:
+    none is accepted (the trial is bit for bit the clean one), each is counted
+    at the end that got it (stale when young, bad CRC when older than 15
+    ticks), and the sustained replay trips FRAME_FLOOD within 10 ticks."""
+    _, clean = run(tmp_path, hal="vbus")
+    clean_ticks = ticks(tmp_path / "f")
+    _, s = run(tmp_path, "replay:5:1")
+    h = s["hal_health"]
+    assert ticks(tmp_path / "f") == clean_ticks
+    n_msgs = 17                                   # SYNC, 12 sensor frames, 4 valve commands
+    assert h["frames_replayed"] == 2 * n_msgs * 250
+    rx, rx0 = h["received"], clean["hal_health"]["received"]
+    for end in ("controller", "nodes"):
+        assert rx[end]["accepted"] == rx0[end]["accepted"], end
+        assert rx[end]["stale"] > 0 and rx[end]["bad_crc"] > 0, (end, rx[end])
+    assert sum(rx[e]["stale"] + rx[e]["bad_crc"] for e in rx) == h["frames_replayed"] == h["frames_rejected"]
+    assert AT <= hal_faults(s)["FRAME_FLOOD"] <= AT + 10
+    assert s["faults"] == [] and s["gait"]["trotting"]
+
+
+def ticks(trial_dir):
+    from hyqtools import hyq_log
+    ev, _, _ = hyq_log.iter_events(str(Path(trial_dir) / "trial.lcmlog"))
+    return [d for ch, d in ev if ch == "HYQ_TICK"]
+
+
 def test_bus_faults_are_reproducible(tmp_path):
     a = run(tmp_path, "corrupt:0.05", "dup:0.1")[1]
     b = run(tmp_path, "corrupt:0.05", "dup:0.1")[1]

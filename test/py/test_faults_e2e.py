@@ -68,7 +68,7 @@ def test_faults_combine_and_are_reproducible(tmp_path):
 
 @pytest.mark.parametrize("fault, needle", [
     ("corrupt:0.1", "bus backend"), ("busoff:1:1", "bus backend"), ("kill-sim:1", "bus backend"),
-    ("bogus:1", "unknown kind"), ("drop:2", "drop:PROB"), ("freeze:legs:1:1", "freeze:"),
+    ("replay:1", "bus backend"), ("replay:x", "replay:AT[:FOR]"), ("bogus:1", "unknown kind"), ("drop:2", "drop:PROB"), ("freeze:legs:1:1", "freeze:"),
     ("push:1:100", "push:"), ("delay:0", "delay:"), ("nan:imu", "nan:"),
 ])
 def test_bad_or_unsupported_faults_are_one_line_exit_2(tmp_path, fault, needle):

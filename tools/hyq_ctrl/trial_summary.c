@@ -55,6 +55,7 @@ void summary_hal_health(json_out_t *j, const hal_health_t *hh, double dt)
         { "ticks_degraded", hh->ticks_degraded },       { "ticks_silent", hh->ticks_silent },
         { "frames_corrupted", hh->frames_corrupted },   { "frames_dropped", hh->frames_dropped },
         { "frames_duplicated", hh->frames_duplicated }, { "busoff_ticks", hh->busoff_ticks },
+        { "frames_replayed", hh->frames_replayed },
     };
     for (size_t i = 0; i < sizeof(counters) / sizeof(counters[0]); i++)
         json_int(j, counters[i].key, (long long)counters[i].v);

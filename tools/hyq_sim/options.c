@@ -23,7 +23,7 @@ static int parse_faults(sim_options_t *o, char *err, size_t errlen)
         hal_fault_spec_t fs;
         if (hal_fault_parse(o->fault_args.items[i], &fs, err, errlen) != 0)
             return -1;
-        if (fs.kind == HAL_FAULT_BUSOFF || can_ff_add(&o->ff, &fs, HYQ_TICK_S) != 0) {
+        if (fs.kind == HAL_FAULT_BUSOFF || fs.kind == HAL_FAULT_REPLAY || can_ff_add(&o->ff, &fs, HYQ_TICK_S) != 0) {
             snprintf(err, errlen, "--fault=%.60s: not a simulator-side fault (corrupt, drop, dup, kill-sim; "
                                   "the others go to hyq_ctrl)", o->fault_args.items[i]);
             return -1;
