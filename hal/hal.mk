@@ -12,3 +12,7 @@ $(HAL_OBJS): $(BUILD)/hal/%.o: hal/%.c | $(CAN_GEN)/.ok $(FW_GEN_HDR)
 $(BUILD)/libhyqhal.a: $(HAL_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
+
+# --bus-auth: AES-CMAC from OpenSSL's libcrypto (Debian libssl-dev).  Every
+# program that links the HAL links the bus, so it goes with the simulator's libraries.
+SIM_LIBS += -lcrypto

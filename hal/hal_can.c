@@ -5,11 +5,19 @@
  *   can:IFACE[,timeout=MS][,connect=MS][,spin=US][,stats=PATH]
  *        SocketCAN (e.g. can:vcan0) with ./hyq_sim --bus=can:IFACE, or the
  *        robot, on the other end.
- *   vbus[:stats=PATH][,log=PATH]
+ *   vbus[:stats=PATH][,log=PATH][,nodes-key=KEYFILE|none]
  *        the same frames over an in-process virtual bus to the ODE HyQ
  *        (sim_bridge/bus/can_sim_nodes.c): every ordinary trial exercises the codec
  *        and the E2E checks, deterministically, and gives bit for bit the
- *        trial a two-process run over vcan gives.
+ *        trial a two-process run over vcan gives.  nodes-key: the in-process
+ *        nodes use another key than --bus-auth's, or none (to test the
+ *        start-up checks).
+ *
+ * --bus-auth=KEYFILE (world->bus_auth_keyfile): every frame authenticated
+ * (CAN FD, truncated AES-CMAC, hal/can/can_auth.h).  A start-up handshake
+ * whose answers fail authentication, or come authenticated when ours are not
+ * (or the other way round), ends hal_open with a one-line message naming the
+ * fix (-EACCES).
  *
  * One tick: read_sensors sends SYNC(k) and waits (lock-step, with a timeout)
  * for the 12 sensor frames; write_command sends the 4 valve frames.  A tick
@@ -31,6 +39,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "can/can_auth.h"
 #include "can/can_frame_faults.h"
 #include "can/can_stats.h"
 #include "bus/can_sim_nodes.h"
@@ -95,6 +104,8 @@ typedef struct {
     int faults_on;
     hyq_can_frame_t dup_rx;
     int have_dup_rx;
+    can_auth_t *auth, *nodes_auth; /* --bus-auth; vbus: the in-process nodes' key */
+    char nodes_key[200];           /* vbus: nodes-key=KEYFILE|none ("": --bus-auth's) */
     /* replay: the attacker's frames for the controller, read ahead of the bus */
     hyq_can_frame_t replay_rx[2 * HYQ_CAN_NUM_MESSAGES];
     int replay_n, replay_next;
@@ -132,7 +143,8 @@ static uint64_t mono_ms(void)
     return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
 }
 
-/* One candump -L line: "(sec.usec) vbus ID#DATA", virtual time. */
+/* One candump -L line: "(sec.usec) vbus ID#DATA" (CAN FD: "ID##FLAGS DATA",
+ * FLAGS a hex digit, 1 = bit-rate switch), virtual time. */
 static void log_frame(hal_bus_t *b, const hyq_can_frame_t *f)
 {
     if (!b->log)
@@ -140,6 +152,8 @@ static void log_frame(hal_bus_t *b, const hyq_can_frame_t *f)
     const uint64_t t = b->vbus->now_us;
     fprintf(b->log, "(%llu.%06llu) vbus %03X#", (unsigned long long)(t / 1000000u), (unsigned long long)(t % 1000000u),
             (unsigned)(f->id & HYQ_CAN_SFF_MASK));
+    if (f->flags & HYQ_CAN_FLAG_FD)
+        fprintf(b->log, "#%X", (f->flags & HYQ_CAN_FLAG_BRS) ? 1u : 0u);
     for (unsigned i = 0; i < f->len; i++)
         fprintf(b->log, "%02X", f->data[i]);
     fputc('\n', b->log);
@@ -269,11 +283,32 @@ static uint64_t nodes_rejected(const hal_bus_t *b)
     return hyq_can_rejected(&s);
 }
 
+/* The start-up handshake's verdict on the nodes' frames that were refused:
+ * authenticated where ours are not, plain where ours are, or failing our MAC.
+ * 0 while nothing says the two ends disagree. */
+static int auth_mismatch(hal_t *h, hal_bus_t *b, unsigned other_form, unsigned bad_mac, unsigned good)
+{
+    if (good || (other_form < 2u && bad_mac < 2u)) /* (the nodes' answer to a bad ARM: all six heartbeats) */
+        return 0;
+    if (other_form >= 2u && b->auth)
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes do not authenticate their frames: start ./hyq_sim with the same --bus-auth=KEYFILE");
+    else if (other_form >= 2u)
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes authenticate their frames (CAN FD with a MAC): give hyq_ctrl the same --bus-auth=KEYFILE");
+    else
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes' frames fail authentication (bad MAC): the two ends use different --bus-auth keys");
+    return -EACCES;
+}
+
 /* ARM, then wait until every node reports ARMED (re-sending ARM meanwhile). */
 static int bus_connect(hal_t *h, hal_bus_t *b)
 {
     const uint64_t end = mono_ms() + (uint64_t)b->connect_ms;
     uint64_t next_arm = 0;
+    unsigned other_form = 0, bad_mac = 0, good = 0;
+    int rc;
     for (;;) {
         int armed = 1;
         for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
@@ -291,7 +326,13 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
         if (now >= next_arm) {
             hyq_can_frame_t f;
             hyq_can_make_arm(&b->ep, HYQ_ARM_ARM, b->tick, &f);
-            int rc = bus_send(b, &f);
+            rc = bus_send(b, &f);
+            if (rc == -EINVAL && b->auth && !b->tr.fd_capable) {
+                snprintf(h->error, sizeof(h->error),
+                         "--bus-auth sends CAN FD frames and %s carries classic CAN only: ip link set %s mtu 72",
+                         b->iface, b->iface);
+                return -EINVAL;
+            }
             if (rc != 0) {
                 snprintf(h->error, sizeof(h->error), "send ARM: %s", strerror(-rc));
                 return rc;
@@ -312,9 +353,20 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
             }
             continue;
         }
+        const hyq_can_form_t form = hyq_can_frame_form(&f);
+        const uint64_t macs = b->ep.stats.bad_mac;
         const int idx = hyq_can_accept(&b->ep, &f);
-        if (idx >= 0)
+        const int from_node = form != HYQ_CAN_FORM_OTHER && hyq_can_msg_sender(hyq_can_msg_index(f.id)) != HYQ_CAN_NODE_CTRL;
+        if (idx >= 0) {
+            good++;
             on_heartbeat(b, idx, &f);
+        } else if (from_node && form == (b->auth ? HYQ_CAN_FORM_PLAIN : HYQ_CAN_FORM_SECURED)) {
+            other_form++;
+        } else if (b->ep.stats.bad_mac > macs) {
+            bad_mac++;
+        }
+        if ((rc = auth_mismatch(h, b, other_form, bad_mac, good)) != 0)
+            return rc;
     }
 }
 
@@ -361,8 +413,11 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
             }
         } else if (!strcmp(tok, "stats")) {
             snprintf(b->stats_path, sizeof(b->stats_path), "%s", v);
+        } else if (!strcmp(tok, "nodes-key") && !need_iface && *v) {
+            snprintf(b->nodes_key, sizeof(b->nodes_key), "%s", v);
         } else {
-            snprintf(h->error, sizeof(h->error), "unknown argument '%s' (known: timeout, connect, spin, stats; vbus: log)", tok);
+            snprintf(h->error, sizeof(h->error),
+                     "unknown argument '%s' (known: timeout, connect, spin, stats; vbus: log, nodes-key)", tok);
             return -EINVAL;
         }
     }
@@ -375,19 +430,39 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
 
 static void bus_close(hal_t *h);
 
+/* --bus-auth: the controller's key (and on vbus the nodes'); 0 or -EINVAL. */
+static int open_keys(hal_t *h, hal_bus_t *b, const world_options_t *w)
+{
+    if (w->bus_auth_keyfile && !(b->auth = can_auth_open(w->bus_auth_keyfile, h->error, sizeof(h->error))))
+        return -EINVAL;
+    if (!b->vbus)
+        return 0;
+    const char *nodes_file = !b->nodes_key[0] ? w->bus_auth_keyfile : strcmp(b->nodes_key, "none") ? b->nodes_key : NULL;
+    if (nodes_file && !(b->nodes_auth = can_auth_open(nodes_file, h->error, sizeof(h->error))))
+        return -EINVAL;
+    hyq_can_endpoint_set_auth(&b->nodes.ep, can_auth_mac(b->nodes_auth));
+    return 0;
+}
+
 static int open_common(hal_t *h, hal_bus_t *b, const world_options_t *w)
 {
     hyq_can_endpoint_init(&b->ep, HYQ_CAN_MASK_CTRL);
     b->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
     can_ff_init(&b->ff, w->seed);
     h->priv = b;
-    int rc = bus_connect(h, b);
-    if (rc != 0) {
-        bus_close(h);
-        h->priv = NULL;
+    int rc = open_keys(h, b, w);
+    if (rc == 0) {
+        hyq_can_endpoint_set_auth(&b->ep, can_auth_mac(b->auth));
+        rc = bus_connect(h, b);
     }
-    b->faults_on = rc == 0; /* the connect handshake itself is never faulted */
-    return rc;
+    if (rc != 0) {
+        b->finished = rc == -EACCES || !b->auth != !w->bus_auth_keyfile; /* no SHUTDOWN the nodes refuse anyway */
+        bus_close(h); /* frees b */
+        h->priv = NULL;
+        return rc;
+    }
+    b->faults_on = 1; /* the connect handshake itself is never faulted */
+    return 0;
 }
 
 static int can_open(hal_t *h, const char *args, const world_options_t *w)
@@ -730,6 +805,8 @@ static void bus_close(hal_t *h)
         can_sim_nodes_free(&b->nodes);
         free(b->vbus);
     }
+    can_auth_close(b->auth);
+    can_auth_close(b->nodes_auth);
     free(b);
     h->priv = NULL;
 }

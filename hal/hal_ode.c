@@ -28,6 +28,10 @@ static int ode_open(hal_t *h, const char *args, const world_options_t *w)
         snprintf(h->error, sizeof(h->error), "--hal=ode takes no arguments (got '%s')", args);
         return -EINVAL;
     }
+    if (w->bus_auth_keyfile) {
+        snprintf(h->error, sizeof(h->error), "--bus-auth needs a bus backend (--hal=vbus or --hal=can:IFACE): ode has no bus");
+        return -EINVAL;
+    }
     hal_ode_t *self = calloc(1, sizeof(*self));
     if (!self) {
         snprintf(h->error, sizeof(h->error), "out of memory");

@@ -31,6 +31,9 @@ typedef struct world_options {
      * damping only (-valve_safe_kd * qd) until the next command.  0 = off. */
     int    valve_watchdog_ticks;
     double valve_safe_kd;         /* N m s / rad */
+    /* Not the world's but the bus's: the key file of --bus-auth (bus
+     * backends; the ode backend refuses it).  NULL: the plain bus. */
+    const char *bus_auth_keyfile;
 } world_options_t;
 
 /* The bare simulator (test rigs): dt 0.001 s, one control tick per step call,

@@ -5,7 +5,8 @@
 #   tools/setup_deps.sh [GROUP ...]     check (and as root install) these groups; default: sim
 #   tools/setup_deps.sh --list          every package of every group, one line
 #
-# Groups: sim  the build of ./hyq_ctrl, ./hyq_sim, ./hyq_elm (make sim)
+# Groups: sim  the build of ./hyq_ctrl, ./hyq_sim, ./hyq_elm (make sim; libssl-dev: OpenSSL's
+#              libcrypto, the AES-CMAC of --bus-auth)
 #         test the tools of make test beyond the build: valgrind, clang (sanitizers, libFuzzer), ip
 #         arm  the Cortex-M4F cross toolchain and emulator (make firmware-arm, test-c)
 #         hil  QEMU, busybox, can-utils, cpio for the vcan VM (make hil, tools/vcan_vm.sh)
@@ -17,7 +18,8 @@ set -euo pipefail
 
 declare -A GROUP=(
     [sim]="gcc g++ make libc6-dev binutils pkg-config python3 python3-venv
-           libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev"
+           libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev
+           libssl-dev"
     [test]="valgrind clang-14 libclang-rt-14-dev iproute2"
     [arm]="gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
     [hil]="qemu-system-x86 busybox-static can-utils cpio"

@@ -1,7 +1,8 @@
 /*
  * can_socketcan.c - can_transport_t on a Linux SocketCAN raw socket.
  * Non-blocking; receive time stamps from the kernel (SO_TIMESTAMP); error
- * frames enabled so bus-off and error-passive reach can_health_t.  Our own
+ * frames enabled so bus-off and error-passive reach can_health_t; CAN FD
+ * frames enabled (CAN_RAW_FD_FRAMES: classic ones arrive as before).  Our own
  * frames are not looped back to this socket (the default), so a process only
  * reads what others sent.
  */
@@ -42,13 +43,22 @@ const char *can_bus_state_name(can_bus_state_t s)
 static int sc_send(can_transport_t *t, const hyq_can_frame_t *f)
 {
     socketcan_t *s = t->priv;
-    struct can_frame cf;
+    struct canfd_frame cf; /* a classic frame is its first CAN_MTU bytes */
     memset(&cf, 0, sizeof(cf));
     cf.can_id = f->id;
-    cf.can_dlc = f->len;
+    size_t size = CAN_MTU;
+    if (f->flags & HYQ_CAN_FLAG_FD) {
+        if (f->len > CANFD_MAX_DLEN || !hyq_canfd_len_ok(f->len))
+            return -EINVAL;
+        cf.flags = (f->flags & HYQ_CAN_FLAG_BRS) ? CANFD_BRS : 0;
+        size = CANFD_MTU;
+    } else if (f->len > CAN_MAX_DLEN) {
+        return -EINVAL;
+    }
+    cf.len = f->len;
     memcpy(cf.data, f->data, f->len);
-    ssize_t n = send(s->fd, &cf, sizeof(cf), MSG_DONTWAIT);
-    if (n == (ssize_t)sizeof(cf)) {
+    ssize_t n = send(s->fd, &cf, size, MSG_DONTWAIT);
+    if (n == (ssize_t)size) {
         t->health.tx_frames++;
         return 0;
     }
@@ -83,7 +93,7 @@ static int sc_recv(can_transport_t *t, hyq_can_frame_t *f, uint64_t *ts_us)
 {
     socketcan_t *s = t->priv;
     for (;;) {
-        struct can_frame cf;
+        struct canfd_frame cf;
         struct iovec iov = { &cf, sizeof(cf) };
         char ctrl[CMSG_SPACE(sizeof(struct timeval)) + CMSG_SPACE(sizeof(uint32_t))];
         struct msghdr msg;
@@ -95,8 +105,9 @@ static int sc_recv(can_transport_t *t, hyq_can_frame_t *f, uint64_t *ts_us)
         ssize_t n = recvmsg(s->fd, &msg, MSG_DONTWAIT);
         if (n < 0)
             return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : -errno;
-        if (n != (ssize_t)sizeof(cf))
+        if (n != (ssize_t)CAN_MTU && n != (ssize_t)CANFD_MTU)
             return -EIO;
+        const int fd_frame = n == (ssize_t)CANFD_MTU;
         uint64_t ts = 0;
         for (struct cmsghdr *c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
             if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
@@ -111,12 +122,16 @@ static int sc_recv(can_transport_t *t, hyq_can_frame_t *f, uint64_t *ts_us)
             }
         }
         if (cf.can_id & CAN_ERR_FLAG) {
-            on_error_frame(t, &cf);
+            struct can_frame ef;
+            memcpy(&ef, &cf, sizeof(ef));
+            on_error_frame(t, &ef);
             continue;
         }
         t->health.rx_frames++;
         f->id = cf.can_id;
-        f->len = cf.can_dlc > HYQ_CAN_MAX_DLEN ? HYQ_CAN_MAX_DLEN : cf.can_dlc;
+        const unsigned max = fd_frame ? CANFD_MAX_DLEN : CAN_MAX_DLEN;
+        f->len = (uint8_t)(cf.len > max ? max : cf.len);
+        f->flags = (uint8_t)(fd_frame ? HYQ_CAN_FLAG_FD | ((cf.flags & CANFD_BRS) ? HYQ_CAN_FLAG_BRS : 0) : 0);
         memset(f->data, 0, sizeof(f->data));
         memcpy(f->data, cf.data, f->len);
         if (!ts) {
@@ -207,6 +222,9 @@ int can_socketcan_open(can_transport_t *t, const char *ifname, char *err, size_t
     setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof(on));
     setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on));
     setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &emask, sizeof(emask));
+    /* CAN FD frames too, when the interface carries them (mtu 72) */
+    const int fd_on = ioctl(fd, SIOCGIFMTU, &ifr) == 0 && ifr.ifr_mtu >= (int)CANFD_MTU &&
+                      setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on)) == 0;
     /* A deep receive buffer: a lock-step tick is ~20 frames, a burst must not drop. */
     const int rcvbuf = 1 << 20;
     setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
@@ -230,5 +248,6 @@ int can_socketcan_open(can_transport_t *t, const char *ifname, char *err, size_t
     t->ops = &SOCKETCAN_OPS;
     t->priv = s;
     t->health.state = CAN_BUS_ERROR_ACTIVE;
+    t->fd_capable = fd_on;
     return 0;
 }

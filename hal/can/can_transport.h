@@ -54,10 +54,12 @@ struct can_transport {
     void *priv;
     can_health_t health;          /* kept up to date by the backend */
     int spin_us;                  /* wait: busy-poll this long before sleeping (0 = sleep at once) */
+    int fd_capable;               /* carries CAN FD frames (SocketCAN: the interface's mtu is 72) */
 };
 
 /* SocketCAN raw socket on IFNAME (non-blocking, kernel time stamps, error
- * frames on).  0, or -errno with a message naming the fix in err:
+ * frames on, CAN FD frames on if the interface carries them: fd_capable).
+ * 0, or -errno with a message naming the fix in err:
  *   -EAFNOSUPPORT  the kernel has no CAN (use tools/vcan_vm.sh)
  *   -ENODEV        no such interface (how to create a vcan). */
 int can_socketcan_open(can_transport_t *t, const char *ifname, char *err, size_t errlen);

@@ -15,7 +15,7 @@ static int vb_send(can_transport_t *t, const hyq_can_frame_t *f)
 {
     int side;
     can_vbus_t *bus = bus_of(t, &side);
-    if (f->len > HYQ_CAN_MAX_DLEN) {
+    if ((f->flags & HYQ_CAN_FLAG_FD) ? !hyq_canfd_len_ok(f->len) : f->len > HYQ_CAN_MAX_DLEN) {
         t->health.tx_errors++;
         return -EINVAL;                  /* SocketCAN refuses a 9-byte classic frame too */
     }
@@ -86,4 +86,5 @@ void can_vbus_attach(can_vbus_t *bus, int side, can_transport_t *t)
     t->ops = &VBUS_OPS;
     t->priv = &bus->ends[side];
     t->health.state = CAN_BUS_ERROR_ACTIVE;
+    t->fd_capable = 1;
 }

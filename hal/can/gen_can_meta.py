@@ -19,6 +19,14 @@ def c_float(x):
     return "(%sf)" % t
 
 
+FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
+
+
+def fd_length(n):
+    """The shortest CAN FD data length that holds n bytes."""
+    return next(k for k in FD_LENGTHS if k >= n)
+
+
 def c_name(name):
     # cantools' C generator spells signal names in snake case; use its helper
     # so the macro names line up with hyq_can.h.
@@ -53,8 +61,14 @@ def main():
     # bits, in their signal "Tick" and count their frames with the counter.
     tick_ms = db.get_message_by_name("SYNC").cycle_time
     w("#define HYQ_CAN_TICK_MS %du\n" % tick_ms)
+    # --bus-auth: every message as a CAN FD frame, payload + truncated MAC,
+    # zero-padded to the next CAN FD length.
+    mac = db.dbc.attributes["SecOC_MacLength"].value
+    w("#define HYQ_CAN_MAC_BYTES %du            /* SecOC_MacLength: the truncated AES-CMAC */" % mac)
+    w("#define HYQ_CAN_FD_BAUDRATE %du\n" % db.dbc.attributes["BaudrateCANFD"].value)
     w("/* X(NAME, frame id, length, E2E data id, cycle ms, sender node, receiver node mask,")
-    w(" *   start bit and length of the Tick signal (0, 0: none), 1 = counter is the tick mod 16) */")
+    w(" *   start bit and length of the Tick signal (0, 0: none), 1 = counter is the tick mod 16,")
+    w(" *   length of the authenticated CAN FD frame) */")
     w("#define HYQ_CAN_MESSAGES(X) \\")
     for m in msgs:
         data_id = m.dbc.attributes["E2E_DataID"].value
@@ -69,9 +83,11 @@ def main():
         tick_counter = int((m.cycle_time or 0) == tick_ms)
         if not tick and not tick_counter:
             sys.exit("%s: neither a Tick signal nor sent once per tick: it cannot be bound to a tick" % m.name)
-        w("    X(%s, 0x%03Xu, %du, %du, %du, %du, 0x%02Xu, %du, %du, %d) \\" % (
+        if m.is_fd or m.is_extended_frame:
+            sys.exit("%s: the plain bus is classic CAN 2.0A (VFrameFormat StandardCAN)" % m.name)
+        w("    X(%s, 0x%03Xu, %du, %du, %du, %du, 0x%02Xu, %du, %du, %d, %du) \\" % (
             m.name, m.frame_id, m.length, data_id, m.cycle_time or 0, nodes.index(m.senders[0]), mask,
-            tick_start, tick_bits, tick_counter))
+            tick_start, tick_bits, tick_counter, fd_length(m.length + mac)))
     w("\n")
     w("/* The receive counters a heartbeat reports (its StatKind value table):")
     w(" * X(value, NAME, field name) */")

@@ -18,12 +18,13 @@ typedef struct {
     uint8_t len, data_id, sender, receivers;
     uint8_t tick_start, tick_bits;   /* the Tick signal (0 bits: none) */
     uint8_t tick_counter;            /* counter = tick mod 16 (sent once per tick) */
+    uint8_t secured_len;             /* --bus-auth: the CAN FD frame's length */
     const char *name;
 } msg_info_t;
 
 static const msg_info_t MSGS[HYQ_CAN_NUM_MESSAGES] = {
-#define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx, tstart, tbits, tcounter) \
-    { id, cycle, len, data_id, sender, rx, tstart, tbits, tcounter, #NAME },
+#define MSG_ROW(NAME, id, len, data_id, cycle, sender, rx, tstart, tbits, tcounter, seclen) \
+    { id, cycle, len, data_id, sender, rx, tstart, tbits, tcounter, seclen, #NAME },
     HYQ_CAN_MESSAGES(MSG_ROW)
 #undef MSG_ROW
 };
@@ -56,6 +57,61 @@ void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask)
 {
     memset(ep, 0, sizeof(*ep));
     ep->node_mask = node_mask;
+}
+
+void hyq_can_endpoint_set_auth(hyq_can_endpoint_t *ep, const hyq_can_auth_t *auth)
+{
+    ep->auth = auth;
+}
+
+/* ---- authentication ---- */
+
+/* The truncated MAC of a frame's payload for `tick`: AES-CMAC over the 11-bit
+ * id (2 bytes), the payload and the freshness value (3 bytes), MSB first.
+ * 0, or -1 if the MAC could not be computed. */
+static int frame_mac(const hyq_can_auth_t *auth, const msg_info_t *m, const uint8_t *payload, uint32_t tick,
+                     uint8_t mac[HYQ_CAN_MAC_BYTES])
+{
+    uint8_t msg[2 + HYQ_CAN_MAX_DLEN + HYQ_E2E_FV_BYTES], tag[16];
+    size_t n = 0;
+    msg[n++] = (uint8_t)(m->id >> 8);
+    msg[n++] = (uint8_t)m->id;
+    memcpy(&msg[n], payload, m->len);
+    n += m->len;
+    msg[n++] = (uint8_t)(tick >> 16);
+    msg[n++] = (uint8_t)(tick >> 8);
+    msg[n++] = (uint8_t)tick;
+    if (auth->cmac(auth->ctx, msg, n, tag) != 0)
+        return -1;
+    memcpy(mac, tag, HYQ_CAN_MAC_BYTES);
+    return 0;
+}
+
+/* Compares the whole MAC whatever the first difference (no early exit: the
+ * time does not tell a forger how many bytes were right). */
+static int mac_equal(const uint8_t *a, const uint8_t *b)
+{
+    uint8_t d = 0;
+    for (unsigned i = 0; i < HYQ_CAN_MAC_BYTES; i++)
+        d |= (uint8_t)(a[i] ^ b[i]);
+    return d == 0u;
+}
+
+hyq_can_form_t hyq_can_frame_form(const hyq_can_frame_t *f)
+{
+    const int idx = hyq_can_msg_index(f->id);
+    if (idx < 0)
+        return HYQ_CAN_FORM_OTHER;
+    const msg_info_t *m = &MSGS[idx];
+    if (!(f->flags & HYQ_CAN_FLAG_FD) && f->len == m->len)
+        return HYQ_CAN_FORM_PLAIN;
+    if ((f->flags & HYQ_CAN_FLAG_FD) && f->len == m->secured_len) {
+        for (unsigned i = m->len + HYQ_CAN_MAC_BYTES; i < m->secured_len; i++)
+            if (f->data[i] != 0u)
+                return HYQ_CAN_FORM_OTHER; /* the padding is zeros */
+        return HYQ_CAN_FORM_SECURED;
+    }
+    return HYQ_CAN_FORM_OTHER;
 }
 
 uint64_t hyq_can_rejected(const hyq_can_rx_stats_t *s)
@@ -121,7 +177,7 @@ static int fresh(const hyq_can_endpoint_t *ep, int idx, uint32_t tick)
 int hyq_can_names_current_tick(const hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
 {
     const int idx = hyq_can_msg_index(f->id);
-    if (idx < 0 || f->len != MSGS[idx].len)
+    if (idx < 0 || hyq_can_frame_form(f) != (ep->auth ? HYQ_CAN_FORM_SECURED : HYQ_CAN_FORM_PLAIN))
         return 0;
     return named_tick(ep, &MSGS[idx], f->data) == (ep->tick & HYQ_E2E_TICK_MASK);
 }
@@ -173,8 +229,8 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
         return HYQ_CAN_REJ_UNKNOWN_ID;
     }
     const msg_info_t *m = &MSGS[idx];
-    if (f->len != m->len) {
-        ep->stats.bad_length++;
+    if (hyq_can_frame_form(f) != (ep->auth ? HYQ_CAN_FORM_SECURED : HYQ_CAN_FORM_PLAIN)) {
+        ep->stats.bad_length++; /* also: classic where CAN FD belongs, or the other way round */
         return HYQ_CAN_REJ_BAD_LENGTH;
     }
     if (!(m->receivers & ep->node_mask) || ((1u << m->sender) & ep->node_mask)) {
@@ -182,8 +238,13 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
         return HYQ_CAN_REJ_NOT_MINE;
     }
     const uint32_t tick = named_tick(ep, m, f->data);
-    if (hyq_e2e_crc(f->data, f->len, m->data_id, tick) != f->data[0])
+    if (hyq_e2e_crc(f->data, m->len, m->data_id, tick) != f->data[0])
         return reject(ep, idx, &ep->stats.bad_crc, HYQ_CAN_REJ_BAD_CRC);
+    if (ep->auth) {
+        uint8_t mac[HYQ_CAN_MAC_BYTES];
+        if (frame_mac(ep->auth, m, f->data, tick, mac) != 0 || !mac_equal(mac, &f->data[m->len]))
+            return reject(ep, idx, &ep->stats.bad_mac, HYQ_CAN_REJ_BAD_MAC);
+    }
     if (!fresh(ep, idx, tick))
         return reject(ep, idx, &ep->stats.stale, HYQ_CAN_REJ_STALE);
     uint32_t lost = 0;
@@ -221,9 +282,18 @@ static void seal_at(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int pac
         counter = ep->tx_counter[idx];
         ep->tx_counter[idx] = (uint8_t)((ep->tx_counter[idx] + 1u) % HYQ_E2E_COUNTER_MOD);
     }
-    f->id = MSGS[idx].id;
+    const msg_info_t *m = &MSGS[idx];
+    f->id = m->id;
+    f->flags = 0;
     f->len = (uint8_t)(packed_len > 0 ? packed_len : 0);
-    hyq_e2e_protect(f->data, f->len, MSGS[idx].data_id, counter, tick & HYQ_E2E_TICK_MASK);
+    hyq_e2e_protect(f->data, f->len, m->data_id, counter, tick & HYQ_E2E_TICK_MASK);
+    if (ep->auth && f->len == m->len) { /* SecOC: the payload, the truncated MAC, zeros */
+        memset(&f->data[m->len], 0, (size_t)(m->secured_len - m->len));
+        if (frame_mac(ep->auth, m, f->data, tick & HYQ_E2E_TICK_MASK, &f->data[m->len]) != 0)
+            memset(&f->data[m->len], 0, HYQ_CAN_MAC_BYTES); /* no MAC: the receiver refuses it */
+        f->len = m->secured_len;
+        f->flags = HYQ_CAN_FLAG_FD | HYQ_CAN_FLAG_BRS;
+    }
 }
 
 static void seal(hyq_can_endpoint_t *ep, int idx, hyq_can_frame_t *f, int packed_len)

@@ -22,6 +22,8 @@
  *   bad CRC                       for the tick it names: corrupted -- or more
  *                                 than 15 ticks old (the counter wrapped), which
  *                                 the CRC alone cannot tell apart
+ *   bad MAC                       (--bus-auth) the CRC holds, the MAC for that
+ *                                 tick does not: forged, or replayed from long ago
  *   stale                         a valid frame of another tick: one of the 15
  *                                 before (SYNC: behind the clock or further
  *                                 ahead than a catch-up; ARM: behind)
@@ -80,7 +82,18 @@ typedef enum {
     HYQ_CAN_REJ_NOT_MINE = -6,     /* a valid frame addressed to other nodes: ignored, not an error */
     HYQ_CAN_REJ_COUNTER_ERRORS = -7, /* the message's wrong-counter bucket is full (FRAME_ERRORS) */
     HYQ_CAN_REJ_STALE = -8,        /* a valid frame of another tick (freshness) */
+    HYQ_CAN_REJ_BAD_MAC = -9,      /* --bus-auth: the CRC holds, the MAC does not (forged) */
 } hyq_can_reject_t;
+#define HYQ_CAN_REJ_LOWEST HYQ_CAN_REJ_BAD_MAC
+
+/* Message authentication (--bus-auth, AUTOSAR SecOC style): the MAC the host
+ * (OpenSSL, hal/can/can_auth.h) or the target (firmware/aes128_cmac.h)
+ * provides.  tag = AES-128-CMAC(key, msg), 16 bytes, of which the first
+ * HYQ_CAN_MAC_BYTES are sent; returns 0, or -1 (then nothing is trusted). */
+typedef struct {
+    int (*cmac)(void *ctx, const uint8_t *msg, size_t len, uint8_t tag[16]);
+    void *ctx;
+} hyq_can_auth_t;
 
 /* Receive counters, one per StatKind of the DBC (a heartbeat reports them):
  * accepted, unknown_id, bad_length, bad_crc, stale, repeated,
@@ -101,9 +114,19 @@ typedef struct {
     uint8_t tx_counter[HYQ_CAN_NUM_MESSAGES]; /* event messages */
     hyq_e2e_rx_t rx[HYQ_CAN_NUM_MESSAGES];
     hyq_can_rx_stats_t stats;
+    const hyq_can_auth_t *auth;    /* NULL: the plain classic bus */
 } hyq_can_endpoint_t;
 
 void hyq_can_endpoint_init(hyq_can_endpoint_t *ep, uint32_t node_mask);
+/* From now on every frame is sent and expected authenticated: CAN FD, the
+ * payload followed by the truncated MAC over id, payload and tick, padded to
+ * the next CAN FD length (docs/can_protocol.md).  NULL: plain. */
+void hyq_can_endpoint_set_auth(hyq_can_endpoint_t *ep, const hyq_can_auth_t *auth);
+
+/* The form of a frame of a DBC message: plain (classic, the DBC's length),
+ * secured (CAN FD, the authenticated length), or neither. */
+typedef enum { HYQ_CAN_FORM_OTHER = -1, HYQ_CAN_FORM_PLAIN = 0, HYQ_CAN_FORM_SECURED = 1 } hyq_can_form_t;
+hyq_can_form_t hyq_can_frame_form(const hyq_can_frame_t *f);
 /* Frames rejected for a protocol error (not counting NOT_MINE). */
 uint64_t hyq_can_rejected(const hyq_can_rx_stats_t *s);
 /* Counter number `kind` (a StatKind value), 0 for an unknown kind; its name. */

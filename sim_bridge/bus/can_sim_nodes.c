@@ -78,12 +78,32 @@ static int heartbeat(can_sim_nodes_t *n, unsigned node, hyq_can_frame_t *f)
     return 1;
 }
 
+/* Every node's heartbeat, unasked: the answer to a controller we cannot trust. */
+static int hello(can_sim_nodes_t *n, hyq_can_frame_t *out)
+{
+    int k = 0;
+    for (unsigned node = 1; node < HYQ_CAN_NUM_NODES; node++)
+        k += heartbeat(n, node, &out[k]);
+    return k;
+}
+
 int can_sim_nodes_on_frame(can_sim_nodes_t *n, const hyq_can_frame_t *in, hyq_can_frame_t *out)
 {
     n->last_was_sync = 0;
+    const hyq_can_form_t form = hyq_can_frame_form(in);
+    const uint64_t macs = n->ep.stats.bad_mac;
     const int idx = hyq_can_accept(&n->ep, in);
-    if (idx < 0)
+    if (idx < 0) {
+        if (n->ep.stats.accepted == 0u && n->peer == CAN_SIM_PEER_OK && in->id == hyq_can_msg_id(HYQ_CAN_IDX_ARM)) {
+            if (form == (n->ep.auth ? HYQ_CAN_FORM_PLAIN : HYQ_CAN_FORM_SECURED))
+                n->peer = CAN_SIM_PEER_OTHER_FORM;
+            else if (n->ep.stats.bad_mac > macs)
+                n->peer = CAN_SIM_PEER_BAD_MAC;
+            if (n->peer != CAN_SIM_PEER_OK)
+                return hello(n, out);
+        }
         return 0; /* rejected (counted) or not addressed to the nodes */
+    }
     hyq_command_t c;
     const int leg = hyq_can_read_command(idx, in, &c);
     if (leg >= 0) {

@@ -53,6 +53,11 @@ typedef struct {
     uint64_t syncs, ticks_caught_up;
     uint64_t missed_commands;         /* ticks without all four valid VALVE_CMD frames */
     int last_was_sync;                /* the last frame handled was a SYNC */
+    /* Before the first good frame, an ARM from the controller that is
+     * authenticated where ours are not, plain where ours are (OTHER_FORM) or
+     * fails our MAC (BAD_MAC): the two ends disagree.  on_frame then answers
+     * it with every node's heartbeat, so the controller can tell too. */
+    enum { CAN_SIM_PEER_OK = 0, CAN_SIM_PEER_OTHER_FORM, CAN_SIM_PEER_BAD_MAC } peer;
 } can_sim_nodes_t;
 
 /* Creates the simulator from the world options.  0 or -errno (message in err). */

@@ -94,7 +94,7 @@ static void decode_stream(const uint8_t *data, size_t size)
         memcpy(f.data, data + off + 5, 8);
         for (int e = 0; e < 2; e++) {
             const int idx = hyq_can_accept(&ends[e], &f);
-            check(idx < (int)HYQ_CAN_NUM_MESSAGES && idx >= HYQ_CAN_REJ_STALE);
+            check(idx < (int)HYQ_CAN_NUM_MESSAGES && idx >= HYQ_CAN_REJ_LOWEST);
             if (idx >= 0) {
                 check(f.len <= HYQ_CAN_MAX_DLEN);
                 check_decoded(idx, &f);

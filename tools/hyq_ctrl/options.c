@@ -85,6 +85,9 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { "lcm-url", CLI_STRING, &o->lcm_url, 0, 0, NULL,
           "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0", NULL, NULL, 0,
           "off" },
+        { "bus-auth", CLI_STRING, &o->world.bus_auth_keyfile, 0, 0, NULL,
+          "authenticate every bus frame (CAN FD, AES-CMAC) with the 128-bit key in KEYFILE; ./hyq_sim needs the same",
+          NULL, NULL, 0, "off" },
     };
     const size_t n = sizeof(rows) / sizeof(rows[0]);
     _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");
@@ -159,4 +162,9 @@ int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv)
 void ctrl_options_json(json_out_t *j, const ctrl_options_t *o, int summary_only)
 {
     cli_echo_json(j, o->table, o->n_table, summary_only);
+    if (summary_only)
+        return;
+    json_bool(j, "bus_auth", o->world.bus_auth_keyfile != NULL); /* the key file's name at most, never the key */
+    if (o->world.bus_auth_keyfile)
+        json_string(j, "bus_auth_keyfile", o->world.bus_auth_keyfile);
 }

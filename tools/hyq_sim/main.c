@@ -13,6 +13,10 @@
  * on its outgoing frames (sensors, heartbeats; hal/can/can_frame_faults.h):
  * corrupt:PROB, drop:PROB, dup:PROB, and kill-sim:AT (the process stops
  * answering at simulated time AT and exits 4, as if it had died).
+ * --bus-auth=KEYFILE: every frame authenticated (CAN FD, AES-CMAC; the
+ * controller needs the same key).  A controller whose frames fail our
+ * authentication, or are authenticated when ours are not (or the other way
+ * round), gets one heartbeat from each node and ends the run: exit 2.
  * Exits 0 after the controller's SHUTDOWN, 3 when the controller goes silent
  * (--idle-timeout), 4 after kill-sim, 2 on bad input (one line) or a missing
  * interface.
@@ -20,6 +24,7 @@
 #include <stdio.h>
 
 #include "bus/can_sim_nodes.h"
+#include "can/can_auth.h"
 #include "can/can_transport.h"
 #include "options.h"
 #include "program.h"
@@ -38,10 +43,25 @@ int main(int argc, char **argv)
         fprintf(stderr, "hyq_sim: --urdf=%s: %s\n", o.world.urdf_path, program_one_line(err));
         return 2;
     }
+    can_auth_t *auth = NULL;
+    if (o.world.bus_auth_keyfile && !(auth = can_auth_open(o.world.bus_auth_keyfile, err, sizeof(err)))) {
+        fprintf(stderr, "hyq_sim: %s\n", err);
+        can_sim_nodes_free(&nodes);
+        return 2;
+    }
+    hyq_can_endpoint_set_auth(&nodes.ep, can_auth_mac(auth));
     can_transport_t tr;
-    if (can_socketcan_open(&tr, o.iface, err, sizeof(err)) != 0) {
+    int rc_bus = can_socketcan_open(&tr, o.iface, err, sizeof(err));
+    if (rc_bus == 0 && auth && !tr.fd_capable) {
+        snprintf(err, sizeof(err), "--bus-auth sends CAN FD frames and %s carries classic CAN only: ip link set %s mtu 72",
+                 o.iface, o.iface);
+        can_close(&tr);
+        rc_bus = -1;
+    }
+    if (rc_bus != 0) {
         fprintf(stderr, "hyq_sim: --bus=%s: %s\n", o.bus, err);
         can_sim_nodes_free(&nodes);
+        can_auth_close(auth);
         return 2;
     }
     tr.spin_us = (int)o.spin_us;
@@ -53,5 +73,6 @@ int main(int argc, char **argv)
     serve_report(&o, &nodes, &tr, &res);
     can_sim_nodes_free(&nodes);
     can_close(&tr);
+    can_auth_close(auth);
     return res.exit_code;
 }

@@ -106,6 +106,18 @@ void serve(sim_options_t *o, can_sim_nodes_t *nodes, can_transport_t *tr, serve_
         last_rx = wall_seconds();
         seen_any = 1;
         const int n = can_sim_nodes_on_frame(nodes, &f, out);
+        if (nodes->peer != CAN_SIM_PEER_OK) { /* the two ends disagree on authentication */
+            fprintf(stderr, "hyq_sim: %s\n",
+                    nodes->peer == CAN_SIM_PEER_BAD_MAC
+                        ? "the controller's frames fail authentication: the two ends use different --bus-auth keys"
+                    : o->world.bus_auth_keyfile
+                        ? "the controller does not authenticate its frames: give hyq_ctrl the same --bus-auth=KEYFILE"
+                        : "the controller authenticates its frames (CAN FD with a MAC): start hyq_sim with the same "
+                          "--bus-auth=KEYFILE");
+            send_all(tr, out, n, 1.0, NULL); /* every node's heartbeat: the controller can tell too */
+            res->exit_code = 2;
+            break;
+        }
         if (nodes->last_was_sync && nodes->tick > 0 && can_ff_sim_dead(&o->ff, nodes->tick)) {
             fprintf(stderr, "hyq_sim: --fault=kill-sim: dead at tick %u, answering nothing more\n", nodes->tick);
             res->exit_code = 4;

@@ -288,12 +288,13 @@ class Inspector:
         }
 
 
-def read_log(path, drops=None):
+def read_log(path, drops=None, fd=False):
     """(t, id, data, ext, rtr, err) of every frame of a log python-can can read
-    (candump -l/-L .log, .asc, .blf, .csv, .trc ...).  A candump log may hold
-    candump -d's "DROPCOUNT: dropped N CAN frames ..." lines: frames the
-    capturing socket lost (capture loss, not the bus); they are skipped and,
-    if drops is a dict, summed into drops["capture_dropped"]."""
+    (candump -l/-L .log, .asc, .blf, .csv, .trc ...); with fd=True also
+    (..., is_fd, bitrate_switch).  A candump log may hold candump -d's
+    "DROPCOUNT: dropped N CAN frames ..." lines: frames the capturing socket
+    lost (capture loss, not the bus); they are skipped and, if drops is a
+    dict, summed into drops["capture_dropped"]."""
     import can
     reader = None
     if str(path).endswith(".log"):
@@ -311,8 +312,9 @@ def read_log(path, drops=None):
             drops["capture_dropped"] = drops.get("capture_dropped", 0) + dropped
         reader = can.CanutilsLogReader(io.StringIO("".join(kept)))
     for msg in reader if reader is not None else can.LogReader(path):
-        yield (msg.timestamp, msg.arbitration_id, bytes(msg.data), msg.is_extended_id,
+        row = (msg.timestamp, msg.arbitration_id, bytes(msg.data), msg.is_extended_id,
                msg.is_remote_frame, msg.is_error_frame)
+        yield row + (msg.is_fd, msg.bitrate_switch) if fd else row
 
 
 def read_live(iface, seconds):

@@ -1,0 +1,299 @@
+/*
+ * test_can_auth.c - the bus authentication (--bus-auth): the firmware's
+ * AES-128 / AES-CMAC against FIPS-197 and RFC 4493 and against OpenSSL on
+ * random inputs; the key file rules; authenticated frames: forged, replayed,
+ * bit-flipped, wrongly keyed or in the wrong form are never accepted, each
+ * counted under its cause; the target's MAC and the host's interoperate.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "aes128_cmac.h"
+#include "can/can_auth.h"
+#include "can/hyq_can_map.h"
+#include "rng.h"
+
+static void unhex(const char *s, uint8_t *out, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        unsigned v;
+        sscanf(s + 2 * i, "%2x", &v);
+        out[i] = (uint8_t)v;
+    }
+}
+
+static void test_aes128_fips197_vector(void **state)
+{
+    (void)state;
+    uint8_t key[16], in[16], want[16], out[16];
+    unhex("000102030405060708090a0b0c0d0e0f", key, 16); /* FIPS-197 appendix C.1 */
+    unhex("00112233445566778899aabbccddeeff", in, 16);
+    unhex("69c4e0d86a7b0430d8cdb78070b4c55a", want, 16);
+    aes128_cmac_key_t k;
+    aes128_cmac_init(&k, key);
+    aes128_encrypt(&k, in, out);
+    assert_memory_equal(out, want, 16);
+}
+
+static void test_cmac_rfc4493_examples(void **state)
+{
+    (void)state;
+    static const char *const MSG =
+        "6bc1bee22e409f96e93d7e117393172aae2d8a571e03ac9c9eb76fac45af8e51"
+        "30c81c46a35ce411e5fbc1191a0a52eff69f2445df4f9b17ad2b417be66c3710";
+    static const struct { size_t len; const char *tag; } EX[] = {
+        { 0, "bb1d6929e95937287fa37d129b756746" },  { 16, "070a16b46b4d4144f79bdd9dd04a287c" },
+        { 40, "dfa66747de9ae63030ca32611497c827" }, { 64, "51f0bebf7e3b9d92fc49741779363cfe" },
+    };
+    uint8_t key[16], msg[64], want[16], tag[16], k1[16], k2[16];
+    unhex("2b7e151628aed2a6abf7158809cf4f3c", key, 16);
+    unhex(MSG, msg, 64);
+    aes128_cmac_key_t k;
+    aes128_cmac_init(&k, key);
+    unhex("fbeed618357133667c85e08f7236a8de", k1, 16); /* RFC 4493 4: subkeys */
+    unhex("f7ddac306ae266ccf90bc11ee46d513b", k2, 16);
+    assert_memory_equal(k.k1, k1, 16);
+    assert_memory_equal(k.k2, k2, 16);
+    for (size_t i = 0; i < sizeof(EX) / sizeof(EX[0]); i++) {
+        unhex(EX[i].tag, want, 16);
+        aes128_cmac(&k, msg, EX[i].len, tag);
+        assert_memory_equal(tag, want, 16);
+    }
+}
+
+/* A key file next to the test binary (under build/, nothing in /tmp). */
+static char g_dir[200] = ".";
+
+static const char *write_key(const char *name, const void *data, size_t n)
+{
+    static char path[300];
+    snprintf(path, sizeof(path), "%s/test_can_auth_%d_%s.key", g_dir, (int)getpid(), name);
+    FILE *fp = fopen(path, "wb");
+    assert_non_null(fp);
+    assert_int_equal(fwrite(data, 1, n, fp), n);
+    fclose(fp);
+    return path;
+}
+
+static int fw_cmac(void *ctx, const uint8_t *msg, size_t len, uint8_t tag[16])
+{
+    aes128_cmac(ctx, msg, len, tag);
+    return 0;
+}
+
+/* The firmware's CMAC against OpenSSL's (through the host backend) on random keys and inputs. */
+static void test_cmac_matches_openssl_on_random_inputs(void **state)
+{
+    (void)state;
+    rng_t r;
+    rng_seed(&r, 4493u);
+    for (int trial = 0; trial < 40; trial++) {
+        uint8_t key[16];
+        for (int i = 0; i < 16; i++)
+            key[i] = (uint8_t)(rng_next_u32(&r) | (i == 0 ? 1u : 0u));
+        char hex[34];
+        for (int i = 0; i < 16; i++)
+            snprintf(hex + 2 * i, 3, "%02x", key[i]);
+        hex[32] = '\n';
+        char err[256];
+        can_auth_t *a = can_auth_open(write_key("rand", hex, 33), err, sizeof(err));
+        assert_non_null(a);
+        const hyq_can_auth_t *ossl = can_auth_mac(a);
+        aes128_cmac_key_t k;
+        aes128_cmac_init(&k, key);
+        for (int m = 0; m < 50; m++) {
+            uint8_t msg[100], t1[16], t2[16];
+            const size_t len = rng_next_u32(&r) % sizeof(msg);
+            for (size_t i = 0; i < len; i++)
+                msg[i] = (uint8_t)rng_next_u32(&r);
+            aes128_cmac(&k, msg, len, t1);
+            assert_int_equal(ossl->cmac(ossl->ctx, msg, len, t2), 0);
+            assert_memory_equal(t1, t2, 16);
+        }
+        can_auth_close(a);
+    }
+}
+
+static void test_key_file_rules(void **state)
+{
+    (void)state;
+    uint8_t key[16];
+    char err[256];
+    const char *hex = "00112233445566778899AABBCCDDEEFF";
+    assert_int_equal(can_auth_read_key(write_key("hex", hex, 32), key, err, sizeof(err)), 0);
+    assert_int_equal(key[15], 0xFF);
+    assert_int_equal(can_auth_read_key(write_key("hexnl", "00112233445566778899aabbccddeeff\r\n", 34), key, err,
+                                       sizeof(err)), 0);
+    const uint8_t raw[16] = { 1, 2, 3 };
+    assert_int_equal(can_auth_read_key(write_key("raw", raw, 16), key, err, sizeof(err)), 0);
+    assert_memory_equal(key, raw, 16);
+    static const struct { const char *data; size_t n; const char *needle; } BAD[] = {
+        { "0011223344", 10, "16 raw bytes or 32 hexadecimal digits, the file has 10 bytes" },
+        { "00112233445566778899aabbccddeeff00", 34, "the file has 34 bytes" },
+        { "0011223344556677889_aabbccddeeff", 32, "other characters" },
+        { "00000000000000000000000000000000", 32, "all zeros" },
+        { "", 0, "the file has 0 bytes" },
+    };
+    for (size_t i = 0; i < sizeof(BAD) / sizeof(BAD[0]); i++) {
+        err[0] = '\0';
+        assert_int_equal(can_auth_read_key(write_key("bad", BAD[i].data, BAD[i].n), key, err, sizeof(err)), -1);
+        assert_non_null(strstr(err, BAD[i].needle));
+        assert_null(strchr(err, '\n'));
+        if (BAD[i].n >= 10)
+            assert_null(strstr(err, "0011223344")); /* the key is never in a message */
+    }
+    assert_null(can_auth_open("/nonexistent/bus.key", err, sizeof(err)));
+    assert_non_null(strstr(err, "cannot read the key file"));
+}
+
+/* Two ends of an authenticated bus: the controller on OpenSSL, the nodes on
+ * the firmware's AES (the target's): they must agree on every frame. */
+typedef struct {
+    can_auth_t *host;
+    aes128_cmac_key_t fw_key;
+    hyq_can_auth_t fw;
+    hyq_can_endpoint_t ctrl, nodes;
+} sbus_t;
+
+static void sbus_init(sbus_t *b, const char *hexkey)
+{
+    char err[256];
+    b->host = can_auth_open(write_key("bus", hexkey, 32), err, sizeof(err));
+    assert_non_null(b->host);
+    uint8_t key[16];
+    unhex(hexkey, key, 16);
+    aes128_cmac_init(&b->fw_key, key);
+    b->fw.cmac = fw_cmac;
+    b->fw.ctx = &b->fw_key;
+    hyq_can_endpoint_init(&b->ctrl, HYQ_CAN_MASK_CTRL);
+    hyq_can_endpoint_init(&b->nodes, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_set_auth(&b->ctrl, can_auth_mac(b->host));
+    hyq_can_endpoint_set_auth(&b->nodes, &b->fw);
+}
+
+static const char KEY_A[] = "2b7e151628aed2a6abf7158809cf4f3c", KEY_B[] = "000102030405060708090a0b0c0d0e0f";
+
+static void sbus_tick(sbus_t *b, uint32_t k, hyq_can_frame_t sensors[HYQ_CAN_SENSOR_FRAMES])
+{
+    hyq_can_frame_t f;
+    hyq_can_make_sync(&b->ctrl, k, &f);
+    assert_true(f.flags & HYQ_CAN_FLAG_FD);
+    assert_int_equal(hyq_can_frame_form(&f), HYQ_CAN_FORM_SECURED);
+    assert_int_equal(hyq_can_accept(&b->nodes, &f), HYQ_CAN_IDX_SYNC);
+    hyq_sensors_t s;
+    memset(&s, 0, sizeof(s));
+    s.q[2] = 0.01f * (float)k;
+    hyq_can_make_sensors(&b->nodes, &s, sensors);
+    for (int i = 0; i < HYQ_CAN_SENSOR_FRAMES; i++)
+        assert_true(hyq_can_accept(&b->ctrl, &sensors[i]) >= 0);
+}
+
+static void test_authenticated_frames_forged_replayed_flipped_are_rejected(void **state)
+{
+    (void)state;
+    static sbus_t b;
+    sbus_init(&b, KEY_A);
+    hyq_can_frame_t rec[16], s[HYQ_CAN_SENSOR_FRAMES];
+    for (uint32_t k = 0; k < 40; k++) {
+        sbus_tick(&b, k, s);
+        if (k >= 24)
+            rec[k - 24] = s[0]; /* ENC_POS_LF, every counter value */
+    }
+    hyq_can_frame_t f;
+    hyq_can_make_sync(&b.ctrl, 40, &f);
+    assert_int_equal(hyq_can_accept(&b.nodes, &f), HYQ_CAN_IDX_SYNC);
+    hyq_sensors_t v;
+    memset(&v, 0, sizeof(v));
+    hyq_can_make_sensors(&b.nodes, &v, s);
+    const hyq_can_rx_stats_t s0 = b.ctrl.stats;
+    /* replayed: every one rejected (stale when young, bad CRC when older) */
+    for (int i = 0; i < 16; i++)
+        assert_true(hyq_can_accept(&b.ctrl, &rec[i]) < 0);
+    assert_int_equal(b.ctrl.stats.stale - s0.stale + b.ctrl.stats.bad_crc - s0.bad_crc, 16);
+    /* forged: a frame of this tick with a knee angle of its own, a valid E2E CRC
+     * (anyone can compute it), the MAC of the genuine payload */
+    hyq_can_frame_t forged = s[0];
+    forged.data[7] ^= 0x40;
+    forged.data[0] = hyq_e2e_crc(forged.data, 8, 80, 40); /* ENC_POS_LF: E2E data ID 80 */
+    assert_int_equal(hyq_can_accept(&b.ctrl, &forged), HYQ_CAN_REJ_BAD_MAC);
+    assert_int_equal(b.ctrl.stats.bad_mac, 1);
+    /* bit-flipped: any single bit of the frame, payload, MAC or padding */
+    for (unsigned bit = 0; bit < 8u * s[11].len; bit++) {
+        hyq_can_frame_t g = s[11]; /* TRUNK_HEIGHT: 6 bytes + 8 of MAC + 2 of padding */
+        g.data[bit / 8] ^= (uint8_t)(1u << (bit % 8));
+        const hyq_can_rx_stats_t before = b.ctrl.stats;
+        const int r = hyq_can_accept(&b.ctrl, &g);
+        assert_true(r == HYQ_CAN_REJ_BAD_CRC || r == HYQ_CAN_REJ_BAD_MAC || r == HYQ_CAN_REJ_STALE ||
+                    r == HYQ_CAN_REJ_BAD_LENGTH);
+        if (bit >= 8u * 14u)
+            assert_int_equal(r, HYQ_CAN_REJ_BAD_LENGTH); /* the padding must be zeros */
+        else if (bit >= 8u * 6u)
+            assert_int_equal(r, HYQ_CAN_REJ_BAD_MAC); /* a flipped MAC bit */
+        assert_int_equal(hyq_can_rejected(&b.ctrl.stats), hyq_can_rejected(&before) + 1u);
+    }
+    /* the genuine frames of the tick are still accepted */
+    for (int i = 0; i < HYQ_CAN_SENSOR_FRAMES; i++)
+        assert_true(hyq_can_accept(&b.ctrl, &s[i]) >= 0);
+    can_auth_close(b.host);
+}
+
+static void test_wrong_key_and_wrong_form_are_rejected(void **state)
+{
+    (void)state;
+    static sbus_t a, c;
+    sbus_init(&a, KEY_A);
+    sbus_init(&c, KEY_B);
+    hyq_can_frame_t f;
+    hyq_can_make_sync(&a.ctrl, 0, &f);
+    assert_int_equal(hyq_can_accept(&c.nodes, &f), HYQ_CAN_REJ_BAD_MAC); /* another key */
+    /* a plain end sees the authenticated frame as the wrong form, and the other way round */
+    hyq_can_endpoint_t plain_nodes, plain_ctrl;
+    hyq_can_endpoint_init(&plain_nodes, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_init(&plain_ctrl, HYQ_CAN_MASK_CTRL);
+    assert_int_equal(hyq_can_accept(&plain_nodes, &f), HYQ_CAN_REJ_BAD_LENGTH);
+    hyq_can_frame_t p;
+    hyq_can_make_sync(&plain_ctrl, 0, &p);
+    assert_int_equal(hyq_can_frame_form(&p), HYQ_CAN_FORM_PLAIN);
+    assert_int_equal(hyq_can_accept(&a.nodes, &p), HYQ_CAN_REJ_BAD_LENGTH);
+    /* a classic frame of the secured length is neither form */
+    hyq_can_frame_t g = f;
+    g.flags = 0;
+    assert_int_equal(hyq_can_frame_form(&g), HYQ_CAN_FORM_OTHER);
+    can_auth_close(a.host);
+    can_auth_close(c.host);
+}
+
+int main(int argc, char **argv)
+{
+    (void)argc;
+    snprintf(g_dir, sizeof(g_dir), "%s", argv[0]);
+    char *slash = strrchr(g_dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        snprintf(g_dir, sizeof(g_dir), ".");
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_aes128_fips197_vector),
+        cmocka_unit_test(test_cmac_rfc4493_examples),
+        cmocka_unit_test(test_cmac_matches_openssl_on_random_inputs),
+        cmocka_unit_test(test_key_file_rules),
+        cmocka_unit_test(test_authenticated_frames_forged_replayed_flipped_are_rejected),
+        cmocka_unit_test(test_wrong_key_and_wrong_form_are_rejected),
+    };
+    const int rc = cmocka_run_group_tests_name("can_auth", tests, NULL, NULL);
+    static const char *const NAMES[] = { "rand", "hex", "hexnl", "raw", "bad", "bus" };
+    for (size_t i = 0; i < sizeof(NAMES) / sizeof(NAMES[0]); i++) {
+        char path[300];
+        snprintf(path, sizeof(path), "%s/test_can_auth_%d_%s.key", g_dir, (int)getpid(), NAMES[i]);
+        unlink(path);
+    }
+    return rc;
+}
