@@ -589,9 +589,9 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         return rc;
     }
     /* mask: sensor frames accepted; seen: sensor frames of this tick that
-     * arrived rejected (or were dropped on arrival) -- nothing more will come
-     * for those.  A rejected frame of another tick (stale, replayed) does not
-     * end the wait for the genuine one. */
+     * arrived rejected (or were dropped on arrival) -- most likely nothing
+     * more will come for those.  A rejected frame of another tick (stale,
+     * replayed) does not end the wait for the genuine one. */
     uint32_t mask = 0, seen = 0;
     int any = 0;
     uint64_t last_ts = 0;
@@ -602,7 +602,12 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             wait_ms = BUS_LOST_WAIT_MS;
     }
     const uint64_t end = mono_ms() + (uint64_t)wait_ms;
-    while ((mask | seen) != HYQ_CAN_SENSOR_ALL) {
+    /* Once every slot has its frame or a rejected one of this tick, only a
+     * short grace (timeout / BUS_LOST_TICKS) is left for a genuine frame that
+     * may still come after a forged or replayed one. */
+    const uint64_t grace_ms = (uint64_t)(b->timeout_ms + (int)BUS_LOST_TICKS - 1) / BUS_LOST_TICKS;
+    uint64_t grace_end = 0;
+    while (mask != HYQ_CAN_SENSOR_ALL) {
         uint64_t ts = 0;
         int r = bus_recv(b, &f, &ts);
         if (r < 0) {
@@ -611,11 +616,14 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         }
         if (r == 0) {
             const uint64_t now = mono_ms();
-            int w = now < end ? can_wait(&b->tr, (int)(end - now)) : 0;
+            if ((mask | seen) == HYQ_CAN_SENSOR_ALL && !grace_end)
+                grace_end = now + grace_ms < end ? now + grace_ms : end;
+            const uint64_t until = grace_end ? grace_end : end;
+            int w = now < until ? can_wait(&b->tr, (int)(until - now)) : 0;
             if (w < 0)
                 return w;
-            if (w == 0 && (b->vbus || mono_ms() >= end)) {
-                b->timeouts++;
+            if (w == 0 && (b->vbus || mono_ms() >= until)) {
+                b->timeouts += (mask | seen) != HYQ_CAN_SENSOR_ALL;
                 break; /* the deadline: go on with what arrived */
             }
             continue;
@@ -631,24 +639,6 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
                 seen |= sensor_slot(&f);
             continue;
         }
-        const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
-        if (bit) {
-            mask |= bit;
-            last_ts = ts;
-        } else {
-            on_heartbeat(b, idx, &f);
-        }
-    }
-    /* What has already arrived is read without waiting: the genuine frame of
-     * a slot may come after a rejected one that named this tick. */
-    while (mask != HYQ_CAN_SENSOR_ALL) {
-        uint64_t ts = 0;
-        const int r = bus_recv(b, &f, &ts);
-        if (r <= 0)
-            break;
-        const int idx = r == 1 ? hyq_can_accept(&b->ep, &f) : -1;
-        if (idx < 0)
-            continue;
         const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
         if (bit) {
             mask |= bit;
