@@ -82,6 +82,16 @@ def test_bus_load_budget_under_60_percent():
     assert can_inspect.frame_bits(8, worst=False) == 111 and can_inspect.frame_bits(8) == 135
 
 
+def test_authenticated_bus_load_needs_bit_rate_switching():
+    """--bus-auth: 17 CAN FD frames of 16 bytes a tick fit a 1 Mbit/s bus only
+    with the data phase faster (the DBC's BaudrateCANFD, 2 Mbit/s: under 60 %
+    in the worst tick); without bit-rate switching they do not fit at all."""
+    assert DB.dbc.attributes["BaudrateCANFD"].value == 2000000
+    s = can_inspect.dbc_budget(DB, secured=True)
+    assert s["worst_tick_pct"] < 60.0 and s["bytes_per_tick"] == 17 * 16
+    assert can_inspect.dbc_budget(DB, secured=True, data_rate=1000000)["worst_tick_pct"] > 100.0
+
+
 def test_generated_code_matches_the_dbc(tmp_path):
     """build/gen/can is what cantools and gen_can_meta.py make from the DBC now."""
     subprocess.run([sys.executable, "-m", "cantools", "generate_c_source", "--use-float", "--use-round",
@@ -138,62 +148,6 @@ def test_every_c_frame_passes_cantools_e2e_and_decodes(vbus_trial):
         n += 1
     assert n >= 1000 * (1 + 12 + 4)  # SYNC + sensor answers + valve commands per tick
     assert seen == {m.name for m in DB.messages}
-
-
-# ---------------------------------------------------------------- can_inspect
-def write_log(path, rows):
-    with open(path, "w") as f:
-        for t, arb, data in rows:
-            f.write("(%.6f) vcan0 %03X#%s\n" % (t, arb, data.hex().upper()))
-
-
-def test_can_inspect_clean_log_has_no_errors(vbus_trial, tmp_path):
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(vbus_trial / "frames.log"), "--check",
-            "--json", str(tmp_path / "r.json"))
-    r = json.loads((tmp_path / "r.json").read_text())
-    assert r["errors"] == 0 and r["syncs"] == 1000
-    assert 50.0 < r["bus_load_at_250hz_worst_pct"] < 60.0
-    sync = next(m for m in r["messages"] if m["name"] == "SYNC")
-    assert abs(sync["rate_hz"] - hyq_log.TICK_HZ) < 0.5
-    assert "errors: 0" in p.stdout
-
-
-def test_can_inspect_finds_each_kind_of_error(vbus_trial, tmp_path):
-    rows = list(frames(vbus_trial / "frames.log"))
-    pos = [i for i, (_t, a, _d) in enumerate(rows) if a == 0x023]  # ENC_POS_LF
-    t, a, d = rows[pos[10]]
-    rows[pos[10]] = (t, a, bytes([d[0] ^ 0x01]) + d[1:])       # CRC error
-    rows.insert(pos[20] + 1, rows[pos[20]])                     # repeated (stale) frame
-    del rows[pos[30] + 1]                                       # a lost ENC_POS_LF -> counter gap
-    rows.insert(5, (rows[5][0], 0x7FF, b"\x00\x01"))            # unknown id
-    t, a, d = rows[100]
-    rows[100] = (t, a, d + b"\x00") if len(d) < 8 else (t, a, d[:-1])  # wrong length
-    bad = tmp_path / "bad.log"
-    write_log(bad, rows)
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(bad), "--check", "--json",
-            str(tmp_path / "r.json"), check=False)
-    assert p.returncode == 1
-    r = json.loads((tmp_path / "r.json").read_text())
-    assert r["crc_errors"] == 1 and r["repeated"] == 1 and r["counter_gaps"] >= 1 and r["lost"] >= 1
-    assert r["unknown_ids"] == {"0x7FF": 1} and r["bad_length"] == 1
-
-
-def test_can_inspect_reads_asc_and_blf_and_plots(vbus_trial, tmp_path):
-    import can
-    msgs = [can.Message(timestamp=t, arbitration_id=a, data=d, is_extended_id=False)
-            for t, a, d in list(frames(vbus_trial / "frames.log"))[:3000]]
-    for suffix in (".asc", ".blf"):
-        path = tmp_path / ("x" + suffix)
-        with can.Logger(str(path)) as lg:
-            for m in msgs:
-                lg.on_message_received(m)
-        p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--json",
-                str(tmp_path / "r.json"), "--plot", "ENC_POS_LF.PosHFE", "--plot-out", str(tmp_path / "p.png"))
-        r = json.loads((tmp_path / "r.json").read_text())
-        assert r["frames"] == 3000 and r["crc_errors"] == 0 and not r["unknown_ids"], suffix
-        assert (tmp_path / "p.png").stat().st_size > 1000
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--plot", "NOPE.X", check=False)
-    assert p.returncode == 2 and "NOPE.X" in p.stderr
 
 
 # ---------------------------------------------------------------- the vbus backend

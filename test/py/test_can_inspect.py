@@ -1,0 +1,192 @@
+"""hyqtools.can_inspect tells the truth: logs with known, planted defects --
+each kind of bad frame is found and counted once; a capture with gaps is
+reported as lossy (with the exact count) and not as bus errors; the bus load
+comes from time stamps and frame lengths on the wire (stuff bits counted),
+so a lossy capture cannot inflate it; CAN FD and classic frames are told
+apart and checked against the DBC; the MACs of an authenticated bus are
+checked with the key."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+from hyqtools import can_inspect
+from hyqtools import can_wire
+
+CTRL, PY = REPO / "hyq_ctrl", REPO / ".venv" / "bin" / "python"
+KEY_HEX = "8f1e2d3c4b5a69788796a5b4c3d2e1f0"
+DB = can_inspect.load_db()
+BY_NAME = {m.name: m for m in DB.messages}
+
+
+def vbus_log(d, *args):
+    log = d / "frames.log"
+    subprocess.run([str(CTRL), "--hal=vbus:log=%s" % log, "--mode=target", "--duration=1.5", "--out=%s" % (d / "t"),
+                    "--no-plots", "--quiet", *args], check=True, capture_output=True, cwd=str(REPO))
+    return [(t, arb, bytes(data), fd, brs) for t, arb, data, _e, _r, _x, fd, brs in
+            can_inspect.read_log(str(log), fd=True)]
+
+
+@pytest.fixture(scope="module")
+def plain(tmp_path_factory):
+    return vbus_log(tmp_path_factory.mktemp("plain"))
+
+
+@pytest.fixture(scope="module")
+def secured(tmp_path_factory):
+    d = tmp_path_factory.mktemp("secured")
+    (d / "bus.key").write_text(KEY_HEX)
+    return vbus_log(d, "--bus-auth=%s" % (d / "bus.key")), d / "bus.key"
+
+
+def write_log(path, rows):
+    with open(path, "w") as f:
+        for t, arb, data, fd, brs in rows:
+            sep = "##%d" % (1 if brs else 0) if fd else "#"
+            f.write("(%.6f) vcan0 %03X%s%s\n" % (t, arb, sep, data.hex().upper()))
+
+
+def inspect(tmp_path, rows, *args):
+    log = tmp_path / "x.log"
+    write_log(log, rows)
+    p = subprocess.run([str(PY), "-m", "hyqtools.can_inspect", str(log), "--check", "--json",
+                        str(tmp_path / "r.json"), *args], capture_output=True, text=True, cwd=str(REPO))
+    return p, json.loads((tmp_path / "r.json").read_text())
+
+
+def test_clean_log_has_no_errors_and_its_measured_load(plain, tmp_path):
+    p, r = inspect(tmp_path, plain)
+    assert p.returncode == 0, p.stdout
+    assert r["errors"] == 0 and not r["lossy"] and r["missing_frames"] == 0
+    assert r["mode"] == "plain" and r["format"] == {"classic": len(plain)}
+    assert r["syncs"] == r["ticks_spanned"] == 375
+    b = can_inspect.dbc_budget(DB)
+    # the vbus log's time stamps are the lock-step's virtual 4 ms ticks: both views agree,
+    # between the no-stuffing and the worst-case budget
+    assert b["load_nominal_pct"] < r["bus_load_pct"] < b["load_worst_pct"]
+    assert abs(r["bus_load_pct"] - r["bus_load_at_250hz_pct"]) < 0.2
+    sync = next(m for m in r["messages"] if m["name"] == "SYNC")
+    assert abs(sync["rate_hz"] - 250.0) < 0.5
+    assert "errors: 0" in p.stdout
+
+
+def test_each_planted_defect_is_found_once(plain, tmp_path):
+    rows = list(plain)
+    pos = [i for i, row in enumerate(rows) if row[1] == 0x023]             # ENC_POS_LF, one per tick
+    t, a, d, fd, brs = rows[pos[40]]
+    plant = {
+        pos[40]: [(t, a, bytes([d[0] ^ 0x01]) + d[1:], fd, brs)],          # corrupted: CRC
+        pos[80]: [rows[pos[80]], rows[pos[75]]],                         # replayed 5 ticks late: stale
+        pos[150]: [rows[pos[150]], rows[pos[110]]],                         # replayed 40 ticks late: CRC
+        pos[200]: [rows[pos[200]], rows[pos[200]]],                         # duplicated: repeated
+        pos[250]: [rows[pos[250]], (t, 0x7FF, b"\x00\x01", False, False)],  # unknown id
+        pos[300]: [(t, a, d[:-1], fd, brs)],                                # wrong length
+        pos[340]: [rows[pos[340]], (t, a, d, True, True)],                  # CAN FD on a classic message
+    }
+    out = []
+    for i, row in enumerate(rows):
+        out += plant.get(i, [row])
+    p, r = inspect(tmp_path, out)
+    assert p.returncode == 1
+    assert (r["crc_errors"], r["stale"], r["repeated"], r["bad_length"]) == (2, 1, 1, 2), r
+    assert r["unknown_ids"] == {"0x7FF": 1} and r["wrong_format"] == 0 and r["bad_mac"] == 0
+    assert r["errors"] == 7
+    # the corrupted and the cut frame take their tick's place: two ENC_POS_LF frames missing
+    assert r["missing_frames"] == 2 and r["lossy"]
+    enc = next(m for m in r["messages"] if m["name"] == "ENC_POS_LF")
+    assert enc["crc_errors"] == 2 and enc["stale"] == 1 and enc["missing"] == 2
+
+
+def test_a_lossy_capture_is_lossy_not_erroneous_and_its_load_not_inflated(plain, tmp_path):
+    """Every third frame dropped (as candump in an overloaded VM does), SYNCs
+    included: no error, the exact number missing, and the load per tick not
+    inflated (it used to be computed from the number of SYNCs captured)."""
+    _, clean = inspect(tmp_path, plain)
+    kept = [row for i, row in enumerate(plain) if i % 3 != 1]
+    p, r = inspect(tmp_path, kept)
+    assert p.returncode == 0 and r["errors"] == 0, p.stdout
+    assert r["lossy"] and "LOSSY" in p.stdout
+    # exactly the frames dropped between a message's first and last kept frame
+    want = 0
+    for m in DB.messages:
+        idx = [i for i, row in enumerate(plain) if row[1] == m.frame_id]
+        kept_idx = [i for i in idx if i % 3 != 1]
+        if kept_idx:
+            want += sum(1 for i in idx if kept_idx[0] < i < kept_idx[-1] and i % 3 == 1)
+    assert r["missing_frames"] == want
+    assert r["ticks_spanned"] == 375 > r["syncs"]
+    assert r["bus_load_at_250hz_pct"] < clean["bus_load_at_250hz_pct"]
+    assert abs(r["bus_load_at_250hz_pct"] - clean["bus_load_at_250hz_pct"] * len(kept) / len(plain)) < 1.5
+    p, r = inspect(tmp_path, kept, "--max-missing", "10")
+    assert p.returncode == 1                                # when the caller says loss matters
+
+
+def test_authenticated_log_macs_checked_and_a_forgery_found(secured, tmp_path):
+    rows, key = secured
+    p, r = inspect(tmp_path, rows, "--bus-auth", str(key))
+    assert p.returncode == 0 and r["errors"] == 0 and r["mode"] == "secured" and r["mac_checked"]
+    assert r["format"] == {"fd_brs": len(rows)} and "MACs checked" in p.stdout
+    b = can_inspect.dbc_budget(DB, secured=True)
+    assert b["load_nominal_pct"] < r["bus_load_pct"] < b["load_worst_pct"]
+    # a forged knee angle with a valid E2E CRC (anyone can compute it), and a classic frame on the FD bus
+    i = next(i for i, row in enumerate(rows) if row[1] == 0x023 and i > 1000)
+    t, a, d, fd, brs = rows[i]
+    m = BY_NAME["ENC_POS_LF"]
+    pl = bytearray(d[:m.length])
+    pl[7] ^= 0x20
+    tick = next(can_inspect.get_bits(x[2], 16, 24) for x in reversed(rows[:i]) if x[1] == 0x001)
+    pl[0] = can_inspect.e2e_crc(pl, m.dbc.attributes["E2E_DataID"].value, tick)
+    forged = rows[:i] + [(t, a, bytes(pl) + d[m.length:], fd, brs)] + rows[i + 1:i + 40] + \
+        [(t, 0x022, rows[i + 1][2][:8], False, False)] + rows[i + 40:]
+    p, r = inspect(tmp_path, forged, "--bus-auth", str(key))
+    assert p.returncode == 1 and r["bad_mac"] == 1 and r["wrong_format"] == 1 and r["crc_errors"] == 0
+    p, r = inspect(tmp_path, forged)                        # without the key: the forgery cannot be seen
+    assert r["bad_mac"] == 0 and "MACs not checked" in p.stdout
+
+
+def test_frame_lengths_on_the_wire():
+    """Exact stuffing lies between no stuff bits and the worst case; an FD
+    frame with bit-rate switching puts its payload in the data phase."""
+    import random
+    rnd = random.Random(5)
+    for n in (0, 1, 5, 8):
+        for _ in range(50):
+            data = bytes(rnd.randrange(256) for _ in range(n))
+            nom, dat = can_wire.frame_bits(rnd.randrange(0x800), data)
+            assert dat == 0 and can_wire.frame_bits_nominal(n)[0] <= nom <= can_wire.frame_bits_worst(n)[0]
+    for n in (8, 16, 64):
+        data = bytes(rnd.randrange(256) for _ in range(n))
+        nom, dat = can_wire.frame_bits(0x123, data, fd=True, brs=True)
+        wn, wd = can_wire.frame_bits_worst(n, fd=True)
+        assert 30 <= nom <= wn and can_wire.frame_bits_nominal(n, fd=True)[1] <= dat <= wd
+        assert sum(can_wire.frame_bits(0x123, data, fd=True)) == nom + dat      # the same bits, one rate
+    assert can_wire.frame_bits(0, b"\x00" * 8)[0] > can_wire.frame_bits(0x555, b"\x55" * 8)[0]
+
+
+def test_budget_prints_classic_and_fd():
+    p = subprocess.run([str(PY), "-m", "hyqtools.can_inspect", "--budget"], capture_output=True, text=True)
+    assert p.returncode == 0
+    assert "plain bus, classic CAN at 1000000 bit/s" in p.stdout and "no bit-rate switch" in p.stdout
+
+
+def test_reads_asc_and_blf_and_plots(plain, tmp_path):
+    import can
+    msgs = [can.Message(timestamp=t, arbitration_id=a, data=d, is_extended_id=False) for t, a, d, _f, _b in plain[:2000]]
+    for suffix in (".asc", ".blf"):
+        path = tmp_path / ("x" + suffix)
+        with can.Logger(str(path)) as lg:
+            for m in msgs:
+                lg.on_message_received(m)
+        plot = ["--plot", "ENC_POS_LF.PosHFE", "--plot-out", str(tmp_path / "p.png")] if suffix == ".asc" else []
+        p = subprocess.run([str(PY), "-m", "hyqtools.can_inspect", str(path), "--json",
+                            str(tmp_path / "r.json"), *plot], capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        r = json.loads((tmp_path / "r.json").read_text())
+        assert r["frames"] == 2000 and r["crc_errors"] == 0 and not r["unknown_ids"], suffix
+    assert (tmp_path / "p.png").stat().st_size > 1000
+    p = subprocess.run([str(PY), "-m", "hyqtools.can_inspect", str(path), "--plot", "NOPE.X"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "NOPE.X" in p.stderr
