@@ -242,18 +242,39 @@ def test_lcm_logger_records_udpm_telemetry(tmp_path):
         pytest.skip("lcm-logger or unshare missing")
     url = "udpm://239.255.76.67:7667?ttl=0"
     rec, out = tmp_path / "rec.lcmlog", tmp_path / "t"
-    script = ("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 77; "
-              "lcm-logger --lcm-url='%s' -c 'HYQ_.*' -f '%s' & L=$!; sleep 0.5; "
-              "'%s' --hal=vbus --mode=target --duration=1 --out='%s' --no-plots --quiet --lcm-url='%s'; R=$?; "
-              "sleep 0.5; kill $L; wait $L; exit $R" % (url, rec, CTRL, out, url))
-    p = subprocess.run(["unshare", "-rn", "sh", "-c", script], capture_output=True, text=True, timeout=120)
-    if p.returncode == 77 or "unshare" in p.stderr and p.returncode != 0 and not rec.exists():
-        pytest.skip("no private network namespace here: %s" % p.stderr.strip())
-    assert p.returncode == 0, p.stderr
-    ev, _, _ = hyq_log.iter_events(str(rec))
-    got, want = [d for c, d in ev if c == "HYQ_TICK"], ticks(out)
-    # UDP multicast may drop datagrams: the controller runs ~50x faster than
-    # real time here.  What arrives must be the trial's ticks, in order.
-    assert "HYQ_TRIAL" in [c for c, _ in ev] and len(got) >= 10
-    it = iter(want)
-    assert all(any(g == w for w in it) for g in got), "recorded ticks are not the trial's, in order"
+    for paced in ("", "--realtime"):
+        script = ("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 77; "
+                  "lcm-logger --lcm-url='%s' -c 'HYQ_.*' -f '%s' & L=$!; sleep 0.5; "
+                  "'%s' --hal=vbus --mode=target --duration=1 --out='%s' --no-plots --quiet --lcm-url='%s' %s; R=$?; "
+                  "sleep 0.5; kill $L; wait $L; exit $R" % (url, rec, CTRL, out, url, paced))
+        p = subprocess.run(["unshare", "-rn", "sh", "-c", script], capture_output=True, text=True, timeout=120)
+        if p.returncode == 77 or "unshare" in p.stderr and p.returncode != 0 and not rec.exists():
+            pytest.skip("no private network namespace here: %s" % p.stderr.strip())
+        assert p.returncode == 0, p.stderr
+        # unpaced, the live stream is far faster than 250 Hz: the controller says receivers may drop
+        assert ("receivers such as lcm-logger and lcm-spy may drop" in p.stderr) == (not paced), p.stderr
+        ev, _, _ = hyq_log.iter_events(str(rec))
+        got, want = [d for c, d in ev if c == "HYQ_TICK"], ticks(out)
+        # UDP multicast may drop datagrams: what arrives must be the trial's ticks, in order,
+        # and hyq_log counts exactly the ones that did not
+        assert "HYQ_TRIAL" in [c for c, _ in ev] and len(got) >= 10
+        it = iter(want)
+        assert all(any(g == w for w in it) for g in got), "recorded ticks are not the trial's, in order"
+        log = hyq_log.read_log(rec)
+        if log.complete:
+            assert log.n_ticks + log.missing_ticks == len(want) == 250
+
+
+@pytest.mark.parametrize("hal", ["ode", "vbus"])
+def test_realtime_pacing_changes_nothing_but_the_wall_time(tmp_path, hal):
+    """--realtime holds every tick back to its time on the wall clock: the
+    paced trial is the unpaced one bit for bit, and takes at least its
+    simulated time (it can only be slower, never faster)."""
+    for name, extra in (("fast", []), ("paced", ["--realtime"])):
+        run(CTRL, "--hal=" + hal, "--mode=target", "--duration=1", "--out=%s" % (tmp_path / name), "--no-plots",
+            "--quiet", *extra)
+    assert ticks(tmp_path / "paced") == ticks(tmp_path / "fast")
+    s = json.loads((tmp_path / "paced" / "summary.json").read_text())
+    f = json.loads((tmp_path / "fast" / "summary.json").read_text())
+    assert s["wall_s"] >= 0.99 * s["simulated_s"] and "realtime_late_ticks" in s
+    assert {k: s[k] for k in ("nrmse", "gait", "faults", "fell")} == {k: f[k] for k in ("nrmse", "gait", "faults", "fell")}

@@ -72,6 +72,32 @@ def test_log_without_summary_event_is_incomplete(tmp_path):
     assert not log.truncated and not log.complete and log.n_ticks == 1 and log.mode == "target"
 
 
+def test_info_reports_missing_ticks(tmp_path):
+    """A lossy live recording (ticks 10..14 and 50 lost, the last 10 of the
+    110 its summary counts too) is reported as such, with where; a complete
+    one as continuous."""
+    p = tmp_path / "rec.lcmlog"
+    with hyq_log.LogWriter(p) as w:
+        w.write_options({"mode": "target"})
+        for k in range(100):
+            if not (10 <= k < 15 or k == 50):
+                w.write_tick(tick=k, t=k / 250.0)
+        w.write_summary({"mode": "target", "ticks": 110})
+    log = hyq_log.read_log(p)
+    assert log.complete and log.n_ticks == 94
+    assert log.missing_ticks == 16 and log.tick_gaps == [(9, 5), (49, 1), (99, 10)]
+    assert "LOSSY: 16 ticks missing in 3 gaps" in log.status_line()
+    r = subprocess.run(CLI + [str(p), "--info"], capture_output=True, text=True)
+    assert r.returncode == 0 and "16 missing in 3 gaps: 5 after 9, 1 after 49, 10 after 99" in r.stdout, r.stdout
+    r = subprocess.run(CLI + [str(p), "--csv", str(tmp_path / "x.csv")], capture_output=True, text=True)
+    assert r.returncode == 0 and "LOSSY" in r.stderr
+    with hyq_log.LogWriter(tmp_path / "ok.lcmlog") as w:
+        for k in range(20):
+            w.write_tick(tick=k, t=k / 250.0)
+    r = subprocess.run(CLI + [str(tmp_path / "ok.lcmlog"), "--info"], capture_output=True, text=True)
+    assert "0..19 continuous" in r.stdout and "LOSSY" not in r.stdout
+
+
 def test_corrupt_bytes_between_events_are_skipped(trial, tmp_path):
     d, truth = trial
     raw = bytearray((d / hyq_log.LOG_NAME).read_bytes())

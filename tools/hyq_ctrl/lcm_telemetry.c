@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <lcm/lcm.h>
 #include "hyq_trial_t.h"
@@ -48,4 +49,9 @@ void lcm_telemetry_close(lcm_telemetry_t *t)
         return;
     lcm_destroy(t->lcm);
     free(t);
+}
+
+int lcm_telemetry_may_drop(const char *url)
+{
+    return strncmp(url, "file://", 7) != 0 && strncmp(url, "memq://", 7) != 0;
 }

@@ -21,5 +21,8 @@ lcm_telemetry_t *lcm_telemetry_open(const char *url, char *err, size_t errlen);
 int  lcm_telemetry_tick(lcm_telemetry_t *t, const hyq_tick_t *rec);
 int  lcm_telemetry_json(lcm_telemetry_t *t, const char *channel, int64_t utime, const char *json);
 void lcm_telemetry_close(lcm_telemetry_t *t);
+/* 1 for a provider with live receivers that can fall behind and drop
+ * (udpm://, tcpq://, ...); 0 for file:// and memq://. */
+int  lcm_telemetry_may_drop(const char *url);
 
 #endif

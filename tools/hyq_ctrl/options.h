@@ -26,7 +26,7 @@ typedef struct {
     int n_faults;
     /* the program's own */
     const char *hal_spec, *out_dir, *lcm_url;
-    int quiet, no_plots;
+    int quiet, no_plots, realtime;
     cli_list_t fault_args;
     double duration_s;                 /* the trial's length */
     char urdf[PATH_MAX + 64];          /* default model: next to the executable */

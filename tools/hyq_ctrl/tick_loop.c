@@ -76,6 +76,7 @@ void trial_run(trial_t *t)
     start_metrics(t, total_ticks);
     progress_t prog;
     progress_init(&prog, t->opt->quiet);
+    pacer_start(&t->pacer, HYQ_TICK_S);
     uint64_t tick = 0;
     for (; tick < total_ticks && !program_stop_signal(); tick++) {
         const int rc = tick_once(t, tick);
@@ -83,6 +84,8 @@ void trial_run(trial_t *t)
             t->hal_error = rc;
             break;
         }
+        if (t->opt->realtime)
+            pacer_wait(&t->pacer, tick + 1);
         if (rc == 1) { /* fell: this tick counts */
             tick++;
             break;

@@ -73,6 +73,10 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
         if (!(t->tele = lcm_telemetry_open(o->lcm_url, err, sizeof(err))))
             return bad("--lcm-url", err);
         lcm_telemetry_json(t->tele, "HYQ_TRIAL", 0, t->json);
+        if (!o->realtime && lcm_telemetry_may_drop(o->lcm_url))
+            fprintf(stderr, "hyq_ctrl: --lcm-url without --realtime publishes as fast as the simulation runs (thousands "
+                            "of messages/s): live receivers such as lcm-logger and lcm-spy may drop some; add "
+                            "--realtime for a %d Hz stream\n", (int)HYQ_TICK_HZ);
     }
     return 0;
 }

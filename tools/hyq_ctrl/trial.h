@@ -18,6 +18,7 @@
 #include "hal.h"
 #include "lcm_telemetry.h"
 #include "options.h"
+#include "pacer.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
 
@@ -34,6 +35,7 @@ typedef struct {
     double wall_s;                    /* the loop's wall time */
     double step_sum_us, step_max_us;  /* hyq_ctrl_step alone, wall clock */
     uint64_t overruns;                /* steps longer than a whole tick */
+    pacer_t pacer;                    /* --realtime */
     char json[16384];                 /* the options record, then the summary */
 } trial_t;
 

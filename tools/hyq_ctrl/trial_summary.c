@@ -140,6 +140,10 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_number(j, "tick_time_mean_us", t->ticks ? t->step_sum_us / (double)t->ticks : NAN);
     json_number(j, "tick_time_max_us", t->step_max_us);
     json_int(j, "deadline_overruns", (long long)t->overruns);
+    if (t->opt->realtime) { /* --realtime: ticks the backend could not deliver in time */
+        json_int(j, "realtime_late_ticks", (long long)t->pacer.late);
+        json_number(j, "realtime_max_late_s", t->pacer.max_late_s);
+    }
     json_bool(j, "fell", m->fell);
     json_number(j, "fall_time_s", m->fall_time_s);
     json_bool(j, "interrupted", program_stop_signal() != 0);

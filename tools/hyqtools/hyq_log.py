@@ -7,6 +7,10 @@ A log DIR/trial.lcmlog holds, on three channels:
   HYQ_SUMMARY  one hyq.trial_t at the end, json = summary.json
 A log cut short (process killed) is read up to its last complete event and
 flagged `truncated`; a log without HYQ_SUMMARY is flagged `complete = False`.
+The ticks must run 0, 1, 2, ... without a gap: a live recording
+(lcm-logger of --lcm-url telemetry) may have lost some, which --info reports
+(`missing_ticks`, and where).  Time stamps -- the events', trial_t.utime,
+tick_t.t -- are the trial's simulated time, not the wall clock.
 
 Usage:
   python -m hyqtools.hyq_log LOG --info          what is in the log (LOG = file or trial dir)
@@ -95,6 +99,9 @@ class TrialLog:
     bad_events: int = 0           # undecodable events before the end (corruption)
     channels: dict = field(default_factory=dict)  # channel -> event count
     size_bytes: int = 0
+    missing_ticks: int = 0        # ticks absent from the run 0, 1, 2, ... (a lossy recording)
+    tick_gaps: list = field(default_factory=list)   # [(last tick before the gap, ticks missing)]
+    ticks_out_of_order: int = 0   # a tick not after the one before (repeated or reordered)
 
     def __getitem__(self, name):
         return self.ticks[name]
@@ -129,7 +136,31 @@ class TrialLog:
             parts.append("no HYQ_SUMMARY (trial did not finish)")
         if self.bad_events:
             parts.append("%d corrupt events skipped" % self.bad_events)
+        if self.missing_ticks:
+            first = self.tick_gaps[0] if self.tick_gaps else (None, 0)
+            parts.append("LOSSY: %d ticks missing in %d gaps (the first %d after tick %s)"
+                         % (self.missing_ticks, len(self.tick_gaps), first[1], first[0]))
+        if self.ticks_out_of_order:
+            parts.append("%d ticks out of order" % self.ticks_out_of_order)
         return ", ".join(parts)
+
+    def check_continuity(self):
+        """Ticks 0, 1, 2, ...: the gaps (and, for a finished trial, the ticks its
+        summary counts beyond the last one logged)."""
+        self.tick_gaps, self.missing_ticks, self.ticks_out_of_order = [], 0, 0
+        if not self.n_ticks:
+            return
+        k = self.ticks["tick"].astype(np.int64)
+        d = np.diff(k)
+        self.ticks_out_of_order = int(np.sum(d <= 0))
+        if k[0] > 0:
+            self.tick_gaps.append((-1, int(k[0])))
+        for i in np.nonzero(d > 1)[0]:
+            self.tick_gaps.append((int(k[i]), int(d[i] - 1)))
+        total = (self.summary or {}).get("ticks")
+        if isinstance(total, int) and total > k[-1] + 1:
+            self.tick_gaps.append((int(k[-1]), int(total - k[-1] - 1)))
+        self.missing_ticks = sum(n for _, n in self.tick_gaps)
 
 
 _SYNC = 0xEDA1DA01
@@ -216,6 +247,7 @@ def read_log(path, progress=None):
     for name in dt.names:
         col = raw[name]
         out.ticks[name] = col.astype(col.dtype.newbyteorder("="))
+    out.check_continuity()
     return out
 
 
@@ -238,8 +270,9 @@ def load_trial(path, progress=None):
     """A trial dir (or a log file): the log, with summary.json preferred over HYQ_SUMMARY."""
     log = read_log(path, progress=progress)
     d = os.path.dirname(log.path)
-    if os.path.isfile(os.path.join(d, SUMMARY_NAME)):
+    if os.path.isfile(os.path.join(d, SUMMARY_NAME)) and os.path.basename(log.path) == LOG_NAME:
         log.summary = load_summary(d)
+        log.check_continuity()
     return log
 
 
@@ -334,6 +367,11 @@ def write_csv(log, out_path):
 def info_text(log):
     lines = ["log:       %s (%d bytes)" % (log.path, log.size_bytes),
              "status:    %s" % log.status_line(),
+             "ticks:     %s" % (("%d..%d continuous" % (log.ticks["tick"][0], log.ticks["tick"][-1])
+                                 if not log.missing_ticks and not log.ticks_out_of_order and log.n_ticks else
+                                 "%d missing in %d gaps: %s%s" % (log.missing_ticks, len(log.tick_gaps), ", ".join(
+                                     "%d after %d" % (n, a) for a, n in log.tick_gaps[:8]),
+                                     " ..." if len(log.tick_gaps) > 8 else "")) if log.n_ticks else "none"),
              "mode:      %s" % log.mode,
              "channels:  %s" % ", ".join("%s x%d" % kv for kv in sorted(log.channels.items()))]
     if log.options is not None:
@@ -380,7 +418,7 @@ def main(argv=None):
         return 2
     if args.info:
         print(info_text(log))
-    elif log.truncated or not log.complete:
+    elif log.truncated or not log.complete or log.missing_ticks or log.ticks_out_of_order:
         sys.stderr.write("hyq_log: warning: %s: %s\n" % (log.path, log.status_line()))
     if args.csv:
         try:

@@ -4,7 +4,8 @@
 Everything else about the record is derived from that file:
   * lcm-gen makes the C struct and codec (build/gen/lcm/hyq_tick_t.[ch]) and the Python class;
   * this module reads the fields (name, type, count) and each field's source tag, the last
-    thing on its comment line:  `<- ctrl.NAME` (the controller's telemetry, hyq_ctrl_telemetry_t),
+    thing of its comment (the // lines right before the field, where lcm-gen attaches them;
+    a comment after the field on its line is read too):  `<- ctrl.NAME` (the controller's telemetry, hyq_ctrl_telemetry_t),
     `<- sensors.NAME` (what the HAL read, hyq_sensors_t) or `<- host` (set by the program:
     tick number, time, ground truth);
   * from those, `python3 tools/hyqtools/lcm_schema.py LCM OUT.h` writes the C copy of a tick into
@@ -31,12 +32,16 @@ def fields(lcm_file):
     """[(name, lcm_type, count, source, source_field)] in declaration order."""
     text = Path(lcm_file).read_text()
     body = text[text.index("{") + 1:text.rindex("}")]
-    out = []
+    out, pending = [], []
     for line in body.splitlines():
         m = _FIELD.match(line)
         if not m:
+            s = line.strip()
+            pending = pending + [s[2:]] if s.startswith("//") else []
             continue
-        typ, name, count, comment = m.group(1), m.group(2), int(m.group(3) or 1), m.group(4) or ""
+        typ, name, count = m.group(1), m.group(2), int(m.group(3) or 1)
+        comment = m.group(4) or (pending[-1] if pending else "")
+        pending = []
         if typ not in FIXED_SIZE:
             raise SchemaError("%s: field %s has type %s, not fixed size" % (lcm_file, name, typ))
         tag = _TAG.search(comment)
