@@ -223,7 +223,8 @@ int can_socketcan_open(can_transport_t *t, const char *ifname, char *err, size_t
     setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on));
     setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &emask, sizeof(emask));
     /* CAN FD frames too, when the interface carries them (mtu 72) */
-    const int fd_on = ioctl(fd, SIOCGIFMTU, &ifr) == 0 && ifr.ifr_mtu >= (int)CANFD_MTU &&
+    struct ifreq mtu = ifr; /* (a separate request: ifr_mtu and ifr_ifindex share a union) */
+    const int fd_on = ioctl(fd, SIOCGIFMTU, &mtu) == 0 && mtu.ifr_mtu >= (int)CANFD_MTU &&
                       setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on)) == 0;
     /* A deep receive buffer: a lock-step tick is ~20 frames, a burst must not drop. */
     const int rcvbuf = 1 << 20;
