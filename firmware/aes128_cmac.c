@@ -53,14 +53,17 @@ static void expand_key(uint8_t rk[11 * AES128_BLOCK], const uint8_t key[AES128_K
     }
 }
 
-/* The state is the 16 input bytes in column order, s[4 * column + row]. */
+/* SubBytes and ShiftRows.  The state is the 16 input bytes in column order,
+ * s[4 * column + row]; row r shifts left by r columns: new s[4c + r] is the
+ * S-box of old s[4 ((c + r) mod 4) + r], written out. */
 static void sub_shift(uint8_t s[AES128_BLOCK])
 {
-    uint8_t t[AES128_BLOCK];
-    for (unsigned c = 0; c < 4; c++)
-        for (unsigned r = 0; r < 4; r++) /* row r shifts left by r columns */
-            t[4 * c + r] = SBOX[s[4 * ((c + r) % 4) + r]];
-    memcpy(s, t, AES128_BLOCK);
+    uint8_t t;
+    s[0] = SBOX[s[0]], s[4] = SBOX[s[4]], s[8] = SBOX[s[8]], s[12] = SBOX[s[12]];      /* row 0 */
+    t = s[1], s[1] = SBOX[s[5]], s[5] = SBOX[s[9]], s[9] = SBOX[s[13]], s[13] = SBOX[t]; /* row 1 */
+    t = s[2], s[2] = SBOX[s[10]], s[10] = SBOX[t];                                        /* row 2 */
+    t = s[6], s[6] = SBOX[s[14]], s[14] = SBOX[t];
+    t = s[15], s[15] = SBOX[s[11]], s[11] = SBOX[s[7]], s[7] = SBOX[s[3]], s[3] = SBOX[t]; /* row 3 */
 }
 
 static void mix_columns(uint8_t s[AES128_BLOCK])

@@ -9,6 +9,8 @@
 ##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
 ##   make bench-can     what the bus costs per trial, the bus-load budget      ~30 s
 ##   make bench-arm     instructions and modelled cycles per tick on the M4 (qemu) ~2.5 min
+##   make bench-can-frame  a bus frame on the host, plain and authenticated
+##   make bench-can-arm    the bus's frame path and AES-CMAC on the M4 (qemu)
 
 $(BUILD)/bench_bin/bench_ctrl: test/bench/bench_ctrl.c $(BUILD)/libhyqfw.a
 	@mkdir -p $(dir $@)
@@ -106,3 +108,55 @@ bench-hil: sim
 	HIL_BENCH=1 HIL_OUT=$(BUILD)/hil/bench tools/hil.sh
 	@cp $(BUILD)/hil/bench/hil_bench.json $(BUILD)/bench/hil.json
 BENCH_TARGETS += bench-hil
+
+# ---- a bus frame on the host, plain and authenticated (--bus-auth): wall
+# clock (best of 5 interleaved rounds) and, with valgrind, instructions.
+BENCH_CAN_FRAME_SRCS := test/bench/can/bench_can_frame.c test/bench/can/can_bench_core.c
+$(BUILD)/bench_bin/bench_can_frame: $(BENCH_CAN_FRAME_SRCS) $(CAN_FW_OBJS) $(BUILD)/hal/can/can_auth.o $(BUILD)/libhyqfw.a
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) $(HAL_INC) -Itest/bench/can $(DEPFLAGS) $(BENCH_CAN_FRAME_SRCS) -o $@ $(CAN_FW_OBJS) \
+	    $(BUILD)/hal/can/can_auth.o $(BUILD)/libhyqfw.a -lcrypto -lm
+.PHONY: bench-can-frame
+bench-can-frame: $(BUILD)/bench_bin/bench_can_frame
+	@mkdir -p $(BUILD)/bench
+	$< 20000 > $(BUILD)/bench/can_frame.json
+	@set -e; if command -v valgrind >/dev/null; then for v in plain openssl firmware; do \
+	    valgrind --tool=callgrind --callgrind-out-file=$(BUILD)/bench_bin/cg.$$v.out $< 2000 $$v >/dev/null 2>&1; \
+	done; python3 test/bench/can/bench_can_callgrind.py $(BUILD)/bench_bin 2000 $(BUILD)/bench/can_frame.json; fi
+	@cat $(BUILD)/bench/can_frame.json
+BENCH_TARGETS += bench-can-frame
+
+# ---- what --bus-auth costs on the Cortex-M4F (docs/can_protocol.md): the
+# bus's frame path (codec, E2E, freshness, the firmware's AES-CMAC) built for
+# the target and run under qemu -icount; instructions per tick and per CMAC,
+# and modelled cycles from an execution trace (test/bench/arm/cycle_model.py).
+ARM_CAN_DIR   := $(ARM_DIR)/can
+ARM_CAN_FLAGS := $(ARM_CFLAGS) $(CAN_FW_INC) -Ihal -Ifirmware/target -Itest/bench/can
+ARM_CAN_SRCS  := hal/can/hyq_can_map.c hal/can/can_e2e.c test/bench/can/can_bench_core.c test/bench/can/bench_can_arm.c
+ARM_CAN_OBJS  := $(patsubst %.c,$(ARM_CAN_DIR)/%.o,$(notdir $(ARM_CAN_SRCS))) $(ARM_CAN_DIR)/hyq_can.o
+$(ARM_CAN_DIR)/%.o: hal/can/%.c | $(CAN_GEN)/.ok $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CAN_FLAGS) $(DEPFLAGS) -c $< -o $@
+$(ARM_CAN_DIR)/%.o: test/bench/can/%.c | $(CAN_GEN)/.ok $(FW_GEN_HDR) $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CAN_FLAGS) $(DEPFLAGS) -c $< -o $@
+$(ARM_CAN_DIR)/hyq_can.o: $(CAN_GEN)/.ok | $(BUILD)/.arm-deps-ok
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CAN_FLAGS) -Wno-double-promotion -c $(CAN_GEN)/hyq_can.c -o $@
+$(ARM_DIR)/bench_can.elf: $(ARM_CAN_OBJS) $(ARM_DIR)/std/fw/aes128_cmac.o \
+                          $(patsubst %,$(ARM_DIR)/std/tgt/%.o,startup_m4 semihost insn_counter) $(ARM_LD)
+	$(ARM_CC) $(ARM_LDFLAGS) -o $@ $(filter %.o,$^) $(ARM_LIBS)
+
+.PHONY: bench-can-arm
+bench-can-arm: $(ARM_DIR)/bench_can.elf $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench $(ARM_CAN_DIR)/run
+	@set -e; for m in plain auth cmac; do \
+	    $(ARM_QEMU_RUN) -semihosting-config enable=on,target=native,arg=bench_can,arg=$$m -kernel $< \
+	        > $(ARM_CAN_DIR)/run/$$m.txt 2>&1; \
+	    $(ARM_QEMU_RUN) -d in_asm,exec,nochain -D $(ARM_CAN_DIR)/run/trace.log \
+	        -semihosting-config enable=on,target=native,arg=bench_can,arg=$$m -kernel $< >/dev/null 2>&1; \
+	    python3 test/bench/arm/cycle_model.py $(ARM_CAN_DIR)/run/trace.log --skip 1 > $(ARM_CAN_DIR)/run/$$m-cycles.json; \
+	    rm -f $(ARM_CAN_DIR)/run/trace.log; done
+	python3 test/bench/can/bench_can_arm.py $(ARM_CAN_DIR)/run > $(BUILD)/bench/can_arm.json
+	@cat $(BUILD)/bench/can_arm.json
+BENCH_TARGETS += bench-can-arm

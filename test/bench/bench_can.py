@@ -16,26 +16,37 @@ from hyqtools.paths import REPO_ROOT
 ROOT = str(REPO_ROOT)
 
 
-def wall(hal, out):
+def wall(hal, out, *extra):
     t0 = time.perf_counter()
     subprocess.run([os.path.join(ROOT, "hyq_ctrl"), "--hal=" + hal, "--mode=target", "--duration=180",
-                    "--out=" + out, "--no-plots", "--quiet"], check=True)
+                    "--out=" + out, "--no-plots", "--quiet", *extra], check=True)
     return time.perf_counter() - t0
 
 
 def main():
     res = {}
     with tempfile.TemporaryDirectory() as d:
-        ode = min(wall("ode", os.path.join(d, "o")) for _ in range(2))
-        vbus = min(wall("vbus", os.path.join(d, "v")) for _ in range(2))
+        key = os.path.join(d, "bus.key")
+        with open(key, "w") as f:
+            f.write("2b7e151628aed2a6abf7158809cf4f3c\n")
+        ode, vbus, auth = [], [], []
+        for _ in range(2):   # interleaved
+            ode.append(wall("ode", os.path.join(d, "o")))
+            vbus.append(wall("vbus", os.path.join(d, "v")))
+            auth.append(wall("vbus", os.path.join(d, "a"), "--bus-auth=" + key))
+        ode, vbus, auth = min(ode), min(vbus), min(auth)
     frames = 45000 * 17
-    res["target_trot_180s_wall_s"] = {"ode": ode, "vbus": vbus}
+    res["target_trot_180s_wall_s"] = {"ode": ode, "vbus": vbus, "vbus_bus_auth": auth}
+    res["bus_auth_overhead_per_tick_us"] = (auth - vbus) / 45000 * 1e6
     res["vbus_overhead_per_tick_us"] = (vbus - ode) / 45000 * 1e6
     res["vbus_overhead_per_frame_us"] = (vbus - ode) / frames * 1e6
     b = can_inspect.dbc_budget(can_inspect.load_db())
     res["dbc_bus_load_worst_pct"] = b["load_worst_pct"]
     res["dbc_bus_load_nominal_pct"] = b["load_nominal_pct"]
     res["dbc_worst_tick_pct"] = b["worst_tick_pct"]
+    s = can_inspect.dbc_budget(can_inspect.load_db(), secured=True)
+    res["dbc_bus_auth_fd_worst_tick_pct"] = s["worst_tick_pct"]
+    res["dbc_bus_auth_fd_data_bitrate"] = s["data_bitrate"]
     hil = os.path.join(ROOT, "build", "hil", "run")
     try:
         with open(os.path.join(hil, "hil.json")) as f:
