@@ -58,7 +58,7 @@ static hyq_e2e_status_t trusted(const hyq_e2e_rx_t *rx, hyq_e2e_status_t ok)
     return rx->wrong_counters >= HYQ_E2E_MAX_WRONG_COUNTERS ? HYQ_E2E_COUNTER_ERRORS : ok;
 }
 
-hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, uint32_t *lost)
+hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, int jump_is_wrong, uint32_t *lost)
 {
     *lost = 0;
     tick &= HYQ_E2E_TICK_MASK;
@@ -77,7 +77,8 @@ hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, uint32_t *l
         bucket_down(rx);
         return trusted(rx, HYQ_E2E_OK);
     }
-    bucket_up(rx); /* the frames of the ticks in between never arrived */
+    if (jump_is_wrong)
+        bucket_up(rx); /* the frames of the ticks in between never arrived */
     *lost = gap - 1u;
     return trusted(rx, HYQ_E2E_OK_SOME_LOST);
 }

@@ -97,7 +97,9 @@ typedef struct {
 
 /* Only HYQ_E2E_OK, _OK_INITIAL and _OK_SOME_LOST may be acted upon; *lost is
  * the number of frames missing before this one (else 0). */
-hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, uint32_t *lost);
+/* jump_is_wrong: a jump forward fills the bucket (data: frames were lost);
+ * 0 for the clock itself (SYNC: a catch-up after a silent controller). */
+hyq_e2e_status_t hyq_e2e_check_tick(hyq_e2e_rx_t *rx, uint32_t tick, int jump_is_wrong, uint32_t *lost);
 hyq_e2e_status_t hyq_e2e_check_rolling(hyq_e2e_rx_t *rx, uint8_t counter, uint32_t *lost);
 /* The flood bucket after a rejected (1) or an accepted (0) frame; returns 1
  * when it is full. */

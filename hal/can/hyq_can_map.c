@@ -248,7 +248,7 @@ int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
     if (!fresh(ep, idx, tick))
         return reject(ep, idx, &ep->stats.stale, HYQ_CAN_REJ_STALE);
     uint32_t lost = 0;
-    hyq_e2e_status_t st = m->tick_counter ? hyq_e2e_check_tick(&ep->rx[idx], tick, &lost)
+    hyq_e2e_status_t st = m->tick_counter ? hyq_e2e_check_tick(&ep->rx[idx], tick, idx != HYQ_CAN_IDX_SYNC, &lost)
                                           : hyq_e2e_check_rolling(&ep->rx[idx], f->data[1], &lost);
     ep->stats.lost += lost;
     switch (st) {
