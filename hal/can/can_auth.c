@@ -90,6 +90,15 @@ can_auth_t *can_auth_open(const char *keyfile, char *err, size_t errlen)
     uint8_t key[16];
     if (can_auth_read_key(keyfile, key, err, errlen) != 0)
         return NULL;
+    can_auth_t *a = can_auth_from_key(key, err, errlen);
+    OPENSSL_cleanse(key, sizeof(key));
+    return a;
+}
+
+can_auth_t *can_auth_from_key(const uint8_t key_in[16], char *err, size_t errlen)
+{
+    uint8_t key[16];
+    memcpy(key, key_in, sizeof(key));
     can_auth_t *a = calloc(1, sizeof(*a));
     char cipher[] = "AES-128-CBC";
     OSSL_PARAM params[] = { OSSL_PARAM_construct_utf8_string(OSSL_MAC_PARAM_CIPHER, cipher, 0), OSSL_PARAM_END };

@@ -21,6 +21,8 @@ typedef struct can_auth can_auth_t;
 /* NULL with a one-line message in err (missing, unreadable, short, long,
  * not hex, all zeros); the message never contains the key. */
 can_auth_t *can_auth_open(const char *keyfile, char *err, size_t errlen);
+/* The same from the key itself (tests, the fuzzer); NULL if OpenSSL has no CMAC. */
+can_auth_t *can_auth_from_key(const uint8_t key[16], char *err, size_t errlen);
 const hyq_can_auth_t *can_auth_mac(const can_auth_t *a);
 void can_auth_close(can_auth_t *a);
 

@@ -12,7 +12,9 @@
 # record's decoder), urdf (the model loader), can_frame (the CAN receive side:
 # hyq_can_accept + hyq_can_read_*, with a make -> accept -> read round-trip
 # oracle; its seed corpus holds real frames of a vbus trial, written by
-# test/fuzz/can_frame_seeds.py).
+# test/fuzz/can_frame_seeds.py), can_secure (the receive path with freshness
+# and MAC checks, --bus-auth, the firmware's AES-CMAC checked against
+# OpenSSL's on every input; seeds from test/fuzz/can_secure_seeds.py).
 
 FUZZ_SECONDS       ?= 30
 FUZZ_SMOKE_RUNS    ?= 5000
@@ -20,7 +22,7 @@ FUZZ_DIR   := $(BUILD)/fuzz
 FUZZ_REGRESSIONS := test/fuzz/regressions
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 FUZZ_INC   := $(TEST_INC) -Itools/hyq_elm
-FUZZ_TARGETS := csv cli lcm_tick urdf can_frame
+FUZZ_TARGETS := csv cli lcm_tick urdf can_frame can_secure
 
 $(FUZZ_DIR)/fuzz_csv: test/fuzz/fuzz_csv.c tools/hyq_elm/csv_reader.c tools/hyq_elm/csv_reader.h
 	@mkdir -p $(dir $@)
@@ -39,6 +41,10 @@ $(FUZZ_DIR)/fuzz_can_frame: test/fuzz/fuzz_can_frame.c hal/can/hyq_can_map.c hal
                            $(wildcard hal/can/*.h)
 	@mkdir -p $(dir $@)
 	clang-14 -std=c11 $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) $(CAN_GEN)/hyq_can.c -o $@
+$(FUZZ_DIR)/fuzz_can_secure: test/fuzz/fuzz_can_secure.c hal/can/hyq_can_map.c hal/can/can_e2e.c hal/can/can_auth.c \
+                            firmware/aes128_cmac.c $(CAN_GEN)/.ok $(wildcard hal/can/*.h)
+	@mkdir -p $(dir $@)
+	clang-14 -std=c11 -D_DEFAULT_SOURCE $(FUZZ_FLAGS) $(FUZZ_INC) $(filter %.c,$^) $(CAN_GEN)/hyq_can.c -o $@ -lcrypto
 
 FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 

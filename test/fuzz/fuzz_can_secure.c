@@ -1,0 +1,170 @@
+/*
+ * libFuzzer target: the receive path with freshness and MAC checks
+ * (hal/can/hyq_can_map.c with --bus-auth), and the firmware's AES-CMAC
+ * against OpenSSL's.
+ *
+ * 1. Differential: the input's first 16 bytes as a key, the rest as a
+ *    message: firmware/aes128_cmac.c and OpenSSL (hal/can/can_auth.c) give
+ *    the same tag.
+ * 2. An authenticated bus with a fixed key -- the nodes seal with the
+ *    firmware's AES (the target's), the controller checks with OpenSSL (the
+ *    host's) -- driven by 8-byte records: advance the clock by SYNC (by 1..4
+ *    ticks), or put a frame on the bus: one of this tick's genuine sensor
+ *    frames or an earlier tick's, possibly altered (bytes xor'ed, length,
+ *    FD flag), or raw bytes.  Oracle: a frame is accepted only if it is an
+ *    unaltered genuine frame of the current tick not accepted before, and
+ *    such a frame is accepted unless its message's wrong-counter bucket is
+ *    full (duplicates and jumps before: refused, as specified);
+ *    every frame is counted exactly once; the nodes accept every genuine SYNC.
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "aes128_cmac.h"
+#include "can/can_auth.h"
+#include "can/hyq_can_map.h"
+
+static void check(int ok)
+{
+    if (!ok)
+        __builtin_trap();
+}
+
+static const uint8_t KEY[16] = { 0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
+                                 0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c };
+static can_auth_t *g_ossl;          /* the controller's MAC: OpenSSL with KEY */
+static aes128_cmac_key_t g_fw_key;  /* the nodes' MAC: the firmware's with KEY */
+static hyq_can_auth_t g_fw;
+
+static int fw_cmac(void *ctx, const uint8_t *msg, size_t len, uint8_t tag[16])
+{
+    aes128_cmac(ctx, msg, len, tag);
+    return 0;
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc, (void)argv;
+    char err[128];
+    g_ossl = can_auth_from_key(KEY, err, sizeof(err));
+    check(g_ossl != NULL);
+    aes128_cmac_init(&g_fw_key, KEY);
+    g_fw.cmac = fw_cmac;
+    g_fw.ctx = &g_fw_key;
+    return 0;
+}
+
+static void differential(const uint8_t *data, size_t size)
+{
+    if (size < 16)
+        return;
+    char err[128];
+    can_auth_t *o = can_auth_from_key(data, err, sizeof(err));
+    check(o != NULL);
+    aes128_cmac_key_t k;
+    aes128_cmac_init(&k, data);
+    uint8_t a[16], b[16];
+    aes128_cmac(&k, data + 16, size - 16, a);
+    const hyq_can_auth_t *m = can_auth_mac(o);
+    check(m->cmac(m->ctx, data + 16, size - 16, b) == 0);
+    check(memcmp(a, b, 16) == 0);
+    can_auth_close(o);
+}
+
+#define HISTORY 8 /* ticks of genuine frames kept for replays */
+
+typedef struct {
+    hyq_can_endpoint_t ctrl, nodes;
+    hyq_can_frame_t gen[HISTORY][HYQ_CAN_SENSOR_FRAMES];
+    uint8_t delivered[HYQ_CAN_SENSOR_FRAMES]; /* this tick's genuine frames already accepted */
+    uint32_t tick, ticks_seen;
+    uint64_t fed;
+} bus_t;
+
+static void new_tick(bus_t *b, uint32_t step, const uint8_t *vals)
+{
+    hyq_can_frame_t f;
+    b->tick = (b->tick + step) & HYQ_E2E_TICK_MASK;
+    hyq_can_make_sync(&b->ctrl, b->tick, &f);                 /* sealed with OpenSSL ... */
+    check(hyq_can_accept(&b->nodes, &f) == HYQ_CAN_IDX_SYNC); /* ... checked with the firmware's AES */
+    hyq_sensors_t s;
+    memset(&s, 0, sizeof(s));
+    s.q[0] = (float)vals[0] * 0.01f;
+    s.grf[1] = (float)vals[1];
+    memmove(b->gen[1], b->gen[0], sizeof(b->gen[0]) * (HISTORY - 1));
+    hyq_can_make_sensors(&b->nodes, &s, b->gen[0]);
+    memset(b->delivered, 0, sizeof(b->delivered));
+    b->ticks_seen++;
+}
+
+/* The same frame on the wire: id, format, length and those bytes (what lies
+ * beyond the length is not sent). */
+static int same_frame(const hyq_can_frame_t *a, const hyq_can_frame_t *b)
+{
+    return a->id == b->id && a->flags == b->flags && a->len == b->len && memcmp(a->data, b->data, a->len) == 0;
+}
+
+static void scenario(const uint8_t *data, size_t size)
+{
+    static bus_t b;
+    memset(&b, 0, sizeof(b));
+    hyq_can_endpoint_init(&b.ctrl, HYQ_CAN_MASK_CTRL);
+    hyq_can_endpoint_init(&b.nodes, HYQ_CAN_MASK_NODES);
+    hyq_can_endpoint_set_auth(&b.ctrl, can_auth_mac(g_ossl));
+    hyq_can_endpoint_set_auth(&b.nodes, &g_fw);
+    const uint8_t zero[2] = { 0, 0 };
+    new_tick(&b, 0, zero);
+    for (size_t off = 0; off + 8 <= size; off += 8) {
+        const uint8_t *r = data + off;
+        const unsigned op = r[0] % 4u;
+        if (op == 0) { /* the clock moves on */
+            new_tick(&b, 1u + r[1] % 4u, r + 2);
+            continue;
+        }
+        hyq_can_frame_t f;
+        int genuine_now = 0;
+        const unsigned which = r[1] % HYQ_CAN_SENSOR_FRAMES;
+        if (op == 3) { /* raw bytes on a sensor id: the attacker writes its own */
+            memset(&f, 0, sizeof(f));
+            f.id = hyq_can_msg_id(HYQ_CAN_IDX_ENC_POS_LF + (int)(r[1] % 20u));
+            f.flags = (uint8_t)(r[2] & (HYQ_CAN_FLAG_FD | HYQ_CAN_FLAG_BRS));
+            f.len = (uint8_t)(r[3] % (HYQ_CANFD_MAX_DLEN + 1u));
+            for (unsigned i = 0; i < f.len; i++)
+                f.data[i] = (uint8_t)(r[4 + i % 4] * (i + 1u));
+        } else { /* a genuine frame, of this tick (op 1) or an earlier one (op 2), perhaps altered */
+            const unsigned age = op == 1 ? 0u : 1u + r[2] % (HISTORY - 1u);
+            if (age >= b.ticks_seen)
+                continue;
+            f = b.gen[age][which];
+            const unsigned pos = r[3] % HYQ_CANFD_MAX_DLEN;
+            f.data[pos] ^= r[4];
+            if (r[5] & 1u)
+                f.len = (uint8_t)(r[6] % (HYQ_CANFD_MAX_DLEN + 1u));
+            if (r[5] & 2u)
+                f.flags ^= HYQ_CAN_FLAG_FD;
+            genuine_now = age == 0 && same_frame(&f, &b.gen[0][which]);
+        }
+        const int idx = hyq_can_accept(&b.ctrl, &f);
+        b.fed++;
+        const int want = genuine_now && !b.delivered[which];
+        /* accepted only if genuine; genuine is accepted -- unless the message's
+         * wrong-counter bucket is full (duplicates and jumps before): refused */
+        check(idx >= 0 ? want : (!want || idx == HYQ_CAN_REJ_COUNTER_ERRORS));
+        if (want)
+            b.delivered[which] = 1;
+        if (idx >= 0) {
+            hyq_sensors_t s;
+            check(hyq_can_read_sensor(idx, &f, &s) != 0u);
+        }
+    }
+    const hyq_can_rx_stats_t *s = &b.ctrl.stats;
+    check(s->accepted + hyq_can_rejected(s) + s->ignored == b.fed);
+    check(b.nodes.stats.accepted == b.ticks_seen && hyq_can_rejected(&b.nodes.stats) == 0u);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    differential(data, size);
+    scenario(data, size);
+    return 0;
+}
