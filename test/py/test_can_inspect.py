@@ -77,10 +77,14 @@ def test_each_planted_defect_is_found_once(plain, tmp_path):
     rows = list(plain)
     pos = [i for i, row in enumerate(rows) if row[1] == 0x023]             # ENC_POS_LF, one per tick
     t, a, d, fd, brs = rows[pos[40]]
+
+    def at(i, j):  # frame j put on the bus again at frame i's time
+        return (rows[i][0],) + rows[j][1:]
+
     plant = {
         pos[40]: [(t, a, bytes([d[0] ^ 0x01]) + d[1:], fd, brs)],          # corrupted: CRC
-        pos[80]: [rows[pos[80]], rows[pos[75]]],                         # replayed 5 ticks late: stale
-        pos[150]: [rows[pos[150]], rows[pos[110]]],                         # replayed 40 ticks late: CRC
+        pos[80]: [rows[pos[80]], at(pos[80], pos[75])],                         # replayed 5 ticks late: stale
+        pos[150]: [rows[pos[150]], at(pos[150], pos[110])],                         # replayed 40 ticks late: CRC
         pos[200]: [rows[pos[200]], rows[pos[200]]],                         # duplicated: repeated
         pos[250]: [rows[pos[250]], (t, 0x7FF, b"\x00\x01", False, False)],  # unknown id
         pos[300]: [(t, a, d[:-1], fd, brs)],                                # wrong length

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from hyqtools import firmware_params
+from hyqtools import can_inspect, firmware_params
 
 pytestmark = pytest.mark.skipif(os.environ.get("VCAN_IN_VM") != "1",
                                 reason="needs a real vcan: run `make hil` (sets VCAN_IN_VM=1)")
@@ -28,12 +28,25 @@ IFACE = "vcan1"
 
 
 LIVENESS = 600   # [s] for any process or wait: a hang ends, a slow VM passes (a loaded host slows it 5-10x)
+_LIVE = []       # the processes a test started: none may outlive it and disturb the next one on vcan1
+
+
+@pytest.fixture(autouse=True)
+def _no_leftover_processes():
+    yield
+    while _LIVE:
+        p = _LIVE.pop()
+        if p.poll() is None:
+            p.kill()
+            p.wait(timeout=30)
 
 
 def start_sim(tmp_path, *args):
     # --idle-timeout: a VM stall of seconds is not a lost controller
-    return subprocess.Popen([str(SIM), "--bus=can:%s" % IFACE, "--stats=%s" % (tmp_path / "sim.json"), "--quiet",
-                             "--idle-timeout=120", *args], cwd=str(REPO), stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen([str(SIM), "--bus=can:%s" % IFACE, "--stats=%s" % (tmp_path / "sim.json"), "--quiet",
+                          "--idle-timeout=120", *args], cwd=str(REPO), stderr=subprocess.PIPE, text=True)
+    _LIVE.append(p)
+    return p
 
 
 def wait_for_trial(trial_dir, proc_box, limit=LIVENESS):
@@ -48,9 +61,12 @@ def wait_for_trial(trial_dir, proc_box, limit=LIVENESS):
 
 
 def ctrl(tmp_path, name, hal_args="", *args, timeout=LIVENESS):
-    return subprocess.run([str(CTRL), "--hal=can:%s,stats=%s%s" % (IFACE, tmp_path / (name + ".json"), hal_args),
-                           "--mode=target", "--out=%s" % (tmp_path / name), "--no-plots", "--quiet", *args],
-                          cwd=str(REPO), capture_output=True, text=True, timeout=timeout)
+    p = subprocess.Popen([str(CTRL), "--hal=can:%s,stats=%s%s" % (IFACE, tmp_path / (name + ".json"), hal_args),
+                          "--mode=target", "--out=%s" % (tmp_path / name), "--no-plots", "--quiet", *args],
+                         cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _LIVE.append(p)
+    out, err = p.communicate(timeout=timeout)
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
 
 
 def ticks(trial_dir):
@@ -181,3 +197,127 @@ def test_realtime_mode_reports_rate_and_jitter(tmp_path):
     ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=2", "--out=%s" % (tmp_path / "v"),
                           "--no-plots", "--quiet"], cwd=str(REPO), capture_output=True, text=True, timeout=LIVENESS)
     assert ref.returncode == 0 and ticks(tmp_path / "c") == ticks(tmp_path / "v")
+
+
+def vbus_ticks(tmp_path, duration, *args):
+    ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=%s" % duration,
+                          "--out=%s" % (tmp_path / "v"), "--no-plots", "--quiet", *args], cwd=str(REPO),
+                         capture_output=True, text=True, timeout=LIVENESS)
+    assert ref.returncode == 0, ref.stderr
+    return ticks(tmp_path / "v")
+
+
+def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_frame_flood(tmp_path):
+    """Frames recorded during a trial over vcan1 -- ENC_POS_LF (to the
+    controller) and VALVE_CMD_LF (to the valves), 16 in a row each, every
+    counter value -- replayed later with cansend one by one, then as a burst
+    with canplayer: none accepted (the trial is bit for bit the vbus trial),
+    each counted as stale or bad CRC at the end that got it, and the burst
+    trips FRAME_FLOOD at both ends."""
+    import can
+    sim = start_sim(tmp_path)
+    box = {}
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=8")))
+    rec = {0x023: [], 0x022: []}
+    with can.Bus(interface="socketcan", channel=IFACE) as bus:
+        th.start()
+        end = time.time() + LIVENESS
+        while min(len(v) for v in rec.values()) < 16 and time.time() < end:
+            m = bus.recv(timeout=1.0)
+            if m is not None and m.arbitration_id in rec and len(rec[m.arbitration_id]) < 16:
+                rec[m.arbitration_id].append(bytes(m.data))
+    assert all(sorted(d[1] & 15 for d in v) == list(range(16)) for v in rec.values()), rec
+    for arb, frames in rec.items():                       # one by one, with cansend
+        for d in frames:
+            subprocess.run(["cansend", IFACE, "%03X#%s" % (arb, d.hex().upper())], check=True, timeout=30)
+    burst = tmp_path / "burst.log"                        # sustained: 20 rounds of all 32, back to back
+    burst.write_text("".join("(0.000000) %s %03X#%s\n" % (IFACE, arb, d.hex().upper())
+                             for _ in range(20) for arb, frames in rec.items() for d in frames))
+    subprocess.run(["canplayer", "-I", str(burst), "-t", "-g", "0"], check=True, timeout=LIVENESS)
+    th.join(timeout=LIVENESS)
+    assert sim.wait(timeout=LIVENESS) == 0
+    p = box["p"]
+    assert p.returncode == 0, p.stderr
+    n = 21 * 16                                           # replayed frames of each message
+    c = json.loads((tmp_path / "c.json").read_text())
+    s = json.loads((tmp_path / "sim.json").read_text())
+    assert c["stale"] + c["bad_crc"] == n and c["rejected"] == n, c
+    assert s["stale"] + s["bad_crc"] == n and s["rejected"] == n, s
+    assert c["frame_flood"] and s["frame_flood"]
+    h = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]
+    assert "FRAME_FLOOD" in {f["name"] for f in h["faults"]}
+    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 8)
+
+
+def live_inspect(tmp_path, name, *args):
+    """can_inspect --iface IFACE recording until stopped (SIGINT), analysed then."""
+    cap = tmp_path / (name + ".log")
+    p = subprocess.Popen([str(REPO / ".venv" / "bin" / "python"), "-m", "hyqtools.can_inspect", "--iface", IFACE,
+                          "--seconds", "600", "--capture", str(cap), "--json", str(tmp_path / (name + ".json")),
+                          *args], cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _LIVE.append(p)
+    end = time.time() + LIVENESS
+    while not cap.exists() and time.time() < end:         # candump is up (python starts slowly in the VM)
+        time.sleep(0.2)
+    time.sleep(1.0)
+    return p
+
+
+def live_report(tmp_path, name, p):
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)                          # ends the recording: then the analysis
+    out, err = p.communicate(timeout=LIVENESS)
+    return json.loads((tmp_path / (name + ".json")).read_text()), out, err
+
+
+def test_authenticated_trial_over_vcan_is_the_vbus_trial(tmp_path):
+    """--bus-auth on both processes: every frame on vcan1 is CAN FD with
+    bit-rate switch (vcan1 has mtu 72), none rejected, the trial bit for bit
+    the vbus trial; can_inspect checks every MAC of the capture."""
+    key = tmp_path / "bus.key"
+    key.write_text("0f1e2d3c4b5a69788796a5b4c3d2e1f0\n")
+    live = live_inspect(tmp_path, "cap", "--bus-auth", str(key))
+    sim = start_sim(tmp_path, "--bus-auth=%s" % key)
+    p = ctrl(tmp_path, "c", "", "--duration=2", "--bus-auth=%s" % key)
+    assert p.returncode == 0, p.stderr
+    assert sim.wait(timeout=LIVENESS) == 0
+    rep, out, err = live_report(tmp_path, "cap", live)
+    c = json.loads((tmp_path / "c.json").read_text())
+    s = json.loads((tmp_path / "sim.json").read_text())
+    assert c["rejected"] == 0 and s["rejected"] == 0 and c["timeouts"] == 0
+    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 2)
+    assert rep["mode"] == "secured" and rep["mac_checked"] and rep["errors"] == 0, out
+    assert rep["format"].get("fd_brs", 0) == rep["frames"] == c["tx_frames"] + s["tx_frames"] - rep["capture_dropped"]
+
+
+def test_wrong_key_or_one_sided_auth_over_vcan_fails_at_start_up(tmp_path):
+    key, other = tmp_path / "a.key", tmp_path / "b.key"
+    key.write_text("0f1e2d3c4b5a69788796a5b4c3d2e1f0")
+    other.write_text("00112233445566778899aabbccddeeff")
+    for sim_args, ctrl_args, sim_needle, ctrl_needle in (
+            (["--bus-auth=%s" % key], ["--bus-auth=%s" % other], "different --bus-auth keys", "different --bus-auth keys"),
+            ([], ["--bus-auth=%s" % key], "start hyq_sim with the same --bus-auth", "do not authenticate"),
+            (["--bus-auth=%s" % key], [], "give hyq_ctrl the same --bus-auth", "give hyq_ctrl the same --bus-auth")):
+        sim = start_sim(tmp_path, *sim_args)
+        p = ctrl(tmp_path, "c", "", "--duration=1", *ctrl_args)
+        assert sim.wait(timeout=LIVENESS) == 2 and sim_needle in sim.stderr.read()
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and ctrl_needle in lines[0], p.stderr
+
+
+def test_live_can_inspect_keeps_up_with_the_trial(tmp_path):
+    """can_inspect --iface records a whole 250 Hz trial (candump): it sees
+    every frame both processes sent, or says how many the kernel dropped, and
+    tells the same story as the two receivers (what they found stale, it
+    finds stale: frames that came after the next tick had begun)."""
+    live = live_inspect(tmp_path, "live")
+    sim = start_sim(tmp_path)
+    p = ctrl(tmp_path, "c", "", "--duration=4")
+    assert p.returncode == 0 and sim.wait(timeout=LIVENESS) == 0, p.stderr
+    r, out, err = live_report(tmp_path, "live", live)
+    c = json.loads((tmp_path / "c.json").read_text())
+    s = json.loads((tmp_path / "sim.json").read_text())
+    assert r["capture_dropped"] is not None, err
+    assert r["frames"] + r["capture_dropped"] == c["tx_frames"] + s["tx_frames"], out
+    assert r["capture_kept_up"] or "dropped" in out
+    assert r["errors"] == r["stale"] == c["stale"] + s["stale"], out

@@ -19,7 +19,9 @@ not a bus error: a capture can drop frames the receivers got (the receivers'
 own counters tell).  The bus load is measured from the frames' time stamps
 and their length on the wire, stuff bits counted exactly (hyqtools.can_wire);
 for a lock-step log it is also given per control tick at the nominal 250 Hz.
-Exit status: 0 ok, 1 errors found with --check, 2 bad input.
+Frames are analysed in the order of their time stamps (a capture can list
+frames of two senders out of order).  Exit status: 0 ok, 1 errors found with
+--check, 2 bad input.
 """
 import argparse
 import collections
@@ -418,6 +420,23 @@ def read_log(path, drops=None, fd=False):
         yield row + (msg.is_fd, msg.bitrate_switch) if fd else row
 
 
+def in_time_order(frames, window=256):
+    """The frames in the order of their time stamps, ties as they came.  A
+    capture's lines can be out of order across senders (candump on a vcan in
+    a VM with two CPUs: frames of two processes reach its socket through the
+    kernel's per-CPU queues), while their receive time stamps are right; a
+    window of the last `window` frames puts them back in order."""
+    import heapq
+    heap, n = [], 0
+    for fr in frames:
+        heapq.heappush(heap, (fr[0], n, fr))
+        n += 1
+        if len(heap) > window:
+            yield heapq.heappop(heap)[2]
+    while heap:
+        yield heapq.heappop(heap)[2]
+
+
 def capture_live(iface, seconds, path):
     """Records IFACE for `seconds` with candump (C, its own socket with an 8 MiB
     receive buffer, so it keeps up with a 250 Hz lock-step even in the TCG VM)
@@ -431,9 +450,8 @@ def capture_live(iface, seconds, path):
                                  stderr=subprocess.PIPE, text=True)
             try:
                 p.wait(timeout=seconds)
-            except subprocess.TimeoutExpired:
-                p.send_signal(2)                    # SIGINT: candump flushes and exits
-                p.wait(timeout=10)
+            except (subprocess.TimeoutExpired, KeyboardInterrupt):   # the time is up, or Ctrl-C: the report
+                stop_when_drained(p, path)
         err = p.stderr.read()
         if p.returncode not in (0, -2, 130) or "No such device" in err:
             raise OSError(err.strip() or "candump failed (%d)" % p.returncode)
@@ -444,9 +462,31 @@ def capture_live(iface, seconds, path):
     import can
     with can.Bus(interface="socketcan", channel=iface, fd=True) as bus, can.Logger(path) as lg:
         notifier = can.Notifier(bus, [lg])
-        time.sleep(seconds)
+        try:
+            time.sleep(seconds)
+        except KeyboardInterrupt:
+            pass
         notifier.stop()
     return None
+
+
+def stop_when_drained(p, path, quiet_s=1.0, limit_s=120.0):
+    """Stops a recording candump once it has written out what its socket still
+    holds: a candump starved of CPU (the TCG VM, two busy processes) falls
+    behind and keeps the backlog in its receive buffer, which a stop at once
+    would throw away uncounted.  Waits until the capture stops growing."""
+    import signal
+    end, size, since = time.time() + limit_s, -1, time.time()
+    while time.time() < end and p.poll() is None:
+        now = os.path.getsize(path)
+        if now != size:
+            size, since = now, time.time()
+        elif time.time() - since >= quiet_s:
+            break
+        time.sleep(0.1)
+    if p.poll() is None:
+        p.send_signal(signal.SIGINT)                # candump flushes and exits
+        p.wait(timeout=30)
 
 
 # ---------------------------------------------------------------- output
@@ -543,6 +583,20 @@ def _main(argv=None):
                     help="with --check: also exit 1 if more than N frames are missing from the capture")
     ap.add_argument("--budget", action="store_true", help="print the bus-load budget of the DBC schedule")
     a = ap.parse_args(argv)
+    if bool(a.log) == bool(a.iface) and not a.budget:
+        sys.stderr.write("can_inspect: give a log file or --iface (not both)\n")
+        return 2
+    dropped, path = None, a.log
+    if a.iface:                                   # record first: loading the DBC takes seconds in the VM
+        path = a.capture or tempfile.NamedTemporaryFile(suffix=".log", delete=False).name
+        sys.stderr.write("can_inspect: recording %s for %.1f s (Ctrl-C ends it early)\n" % (a.iface, a.seconds))
+        try:
+            dropped = capture_live(a.iface, a.seconds, path)
+        except OSError as e:
+            if not a.capture:
+                os.unlink(path)
+            sys.stderr.write("can_inspect: --iface %s: %s\n" % (a.iface, str(e).replace("\n", " ")))
+            return 2
     try:
         db = load_db(a.dbc)
     except Exception as e:
@@ -554,9 +608,6 @@ def _main(argv=None):
             with open(a.json, "w") as f:
                 json.dump({"plain": b, "secured": dbc_budget(db, secured=True)}, f, indent=1)
         return 0
-    if bool(a.log) == bool(a.iface):
-        sys.stderr.write("can_inspect: give a log file or --iface (not both)\n")
-        return 2
     for s in a.plot:
         msg, dot, sig = s.partition(".")
         try:
@@ -573,16 +624,9 @@ def _main(argv=None):
             sys.stderr.write("can_inspect: --bus-auth=%s: %s\n" % (a.bus_auth, e))
             return 2
     ins = Inspector(db, a.plot, key=key)
-    dropped = None
     try:
-        path = a.log
-        if a.iface:
-            tmp = None if a.capture else tempfile.NamedTemporaryFile(suffix=".log", delete=False)
-            path = a.capture or tmp.name
-            sys.stderr.write("can_inspect: recording %s for %.1f s\n" % (a.iface, a.seconds))
-            dropped = capture_live(a.iface, a.seconds, path)
         try:
-            for fr in read_log(path, fd=True):
+            for fr in in_time_order(read_log(path, fd=True)):
                 ins.feed(*fr)
         finally:
             if a.iface and not a.capture:
