@@ -20,6 +20,10 @@
 #include <stdint.h>
 #include <string.h>
 
+#include <openssl/core_names.h>
+#include <openssl/evp.h>
+#include <openssl/params.h>
+
 #include "aes128_cmac.h"
 #include "can/can_auth.h"
 #include "can/hyq_can_map.h"
@@ -35,6 +39,7 @@ static const uint8_t KEY[16] = { 0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
 static can_auth_t *g_ossl;          /* the controller's MAC: OpenSSL with KEY */
 static aes128_cmac_key_t g_fw_key;  /* the nodes' MAC: the firmware's with KEY */
 static hyq_can_auth_t g_fw;
+static EVP_MAC_CTX *g_diff;         /* OpenSSL's CMAC keyed afresh per input (a fetch per input would dominate) */
 
 static int fw_cmac(void *ctx, const uint8_t *msg, size_t len, uint8_t tag[16])
 {
@@ -51,24 +56,27 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     aes128_cmac_init(&g_fw_key, KEY);
     g_fw.cmac = fw_cmac;
     g_fw.ctx = &g_fw_key;
+    EVP_MAC *mac = EVP_MAC_fetch(NULL, "CMAC", NULL);
+    check(mac != NULL && (g_diff = EVP_MAC_CTX_new(mac)) != NULL);
+    EVP_MAC_free(mac); /* the context keeps its own reference */
     return 0;
 }
+
 
 static void differential(const uint8_t *data, size_t size)
 {
     if (size < 16)
         return;
-    char err[128];
-    can_auth_t *o = can_auth_from_key(data, err, sizeof(err));
-    check(o != NULL);
+    char cipher[] = "AES-128-CBC";
+    OSSL_PARAM params[] = { OSSL_PARAM_construct_utf8_string(OSSL_MAC_PARAM_CIPHER, cipher, 0), OSSL_PARAM_END };
+    uint8_t a[16], b[16];
+    size_t n = 0;
+    check(EVP_MAC_init(g_diff, data, 16, params) == 1 && EVP_MAC_update(g_diff, data + 16, size - 16) == 1 &&
+          EVP_MAC_final(g_diff, b, &n, sizeof(b)) == 1 && n == 16);
     aes128_cmac_key_t k;
     aes128_cmac_init(&k, data);
-    uint8_t a[16], b[16];
     aes128_cmac(&k, data + 16, size - 16, a);
-    const hyq_can_auth_t *m = can_auth_mac(o);
-    check(m->cmac(m->ctx, data + 16, size - 16, b) == 0);
     check(memcmp(a, b, 16) == 0);
-    can_auth_close(o);
 }
 
 #define HISTORY 8 /* ticks of genuine frames kept for replays */
