@@ -178,17 +178,23 @@ static void test_sustained_replay_trips_frame_flood(void **state)
     assert_int_equal(b.nodes.stats.stale + b.nodes.stats.bad_crc, 2u * (HYQ_E2E_MAX_FLOOD - 1u));
 }
 
+/* The simulated nodes and a controller's end, neither armed nor clocked yet. */
+static void sim_init(can_sim_nodes_t *n, hyq_can_endpoint_t *ctrl)
+{
+    world_options_t w;
+    world_options_default(&w);
+    char err[256];
+    assert_int_equal(can_sim_nodes_init(n, &w, err, sizeof(err)), 0);
+    hyq_can_endpoint_init(ctrl, HYQ_CAN_MASK_CTRL);
+}
+
 /* ARM, SYNC and heartbeats carry the tick: replays of them are stale. */
 static void test_replayed_arm_sync_and_heartbeats_are_stale(void **state)
 {
     (void)state;
-    world_options_t w;
-    world_options_default(&w);
     static can_sim_nodes_t n;
-    char err[256];
-    assert_int_equal(can_sim_nodes_init(&n, &w, err, sizeof(err)), 0);
     hyq_can_endpoint_t ctrl;
-    hyq_can_endpoint_init(&ctrl, HYQ_CAN_MASK_CTRL);
+    sim_init(&n, &ctrl);
     hyq_can_frame_t arm, disarm, sync3, f, out[CAN_SIM_MAX_REPLY];
     hyq_can_make_arm(&ctrl, HYQ_ARM_ARM, 0, &arm);
     assert_int_equal(can_sim_nodes_on_frame(&n, &arm, out), HYQ_CAN_NUM_NODES - 1);
@@ -222,13 +228,9 @@ static void test_replayed_arm_sync_and_heartbeats_are_stale(void **state)
 static void test_nodes_report_frame_flood_in_their_heartbeats(void **state)
 {
     (void)state;
-    world_options_t w;
-    world_options_default(&w);
     static can_sim_nodes_t n;
-    char err[256];
-    assert_int_equal(can_sim_nodes_init(&n, &w, err, sizeof(err)), 0);
     hyq_can_endpoint_t ctrl;
-    hyq_can_endpoint_init(&ctrl, HYQ_CAN_MASK_CTRL);
+    sim_init(&n, &ctrl);
     hyq_can_frame_t f, out[CAN_SIM_MAX_REPLY], old;
     hyq_can_make_arm(&ctrl, HYQ_ARM_ARM, 0, &f);
     can_sim_nodes_on_frame(&n, &f, out);
