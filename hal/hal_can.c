@@ -97,7 +97,7 @@ typedef struct {
     hyq_sensors_t last;           /* every sensor group's last received value */
     uint32_t silent_ticks;        /* ticks in a row without any frame */
     uint64_t ticks_degraded, ticks_silent;
-    int bus_off, finished;
+    int bus_off, finished, sim_dead;
     hal_health_t faults;          /* only n_faults / faults[] used: the bus faults seen */
     /* injected faults (--fault=...), active between connect and shutdown */
     can_ff_t ff;
@@ -232,9 +232,9 @@ static void nodes_pump(void *user)
     hal_bus_t *b = user;
     hyq_can_frame_t f, out[CAN_SIM_MAX_REPLY];
     uint64_t ts;
-    const int dead = faulting(b) && can_ff_sim_dead(&b->ff, b->tick);
+    b->sim_dead |= faulting(b) && can_ff_sim_dead(&b->ff, b->tick); /* and stays dead, SHUTDOWN too */
     while (can_recv(&b->peer, &f, &ts) == 1) {
-        if (dead)
+        if (b->sim_dead)
             continue;
         const int n = can_sim_nodes_on_frame(&b->nodes, &f, out);
         for (int i = 0; i < n; i++)

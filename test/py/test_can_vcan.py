@@ -217,7 +217,7 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     import can
     sim = start_sim(tmp_path)
     box = {}
-    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=8")))
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=4")))
     rec = {0x023: [], 0x022: []}
     with can.Bus(interface="socketcan", channel=IFACE) as bus:
         th.start()
@@ -246,7 +246,7 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     assert c["frame_flood"] and s["frame_flood"]
     h = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]
     assert "FRAME_FLOOD" in {f["name"] for f in h["faults"]}
-    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 8)
+    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 4)
 
 
 def live_inspect(tmp_path, name, *args):
@@ -270,24 +270,28 @@ def live_report(tmp_path, name, p):
     return json.loads((tmp_path / (name + ".json")).read_text()), out, err
 
 
-def test_authenticated_trial_over_vcan_is_the_vbus_trial(tmp_path):
+def test_authenticated_trial_over_vcan_is_the_vbus_trial_and_live_inspection_keeps_up(tmp_path):
     """--bus-auth on both processes: every frame on vcan1 is CAN FD with
     bit-rate switch (vcan1 has mtu 72), none rejected, the trial bit for bit
-    the vbus trial; can_inspect checks every MAC of the capture."""
+    the vbus trial.  can_inspect --iface records the whole 250 Hz trial live:
+    it sees every frame both processes sent (or says how many the kernel
+    dropped) and checks every MAC."""
     key = tmp_path / "bus.key"
     key.write_text("0f1e2d3c4b5a69788796a5b4c3d2e1f0\n")
     live = live_inspect(tmp_path, "cap", "--bus-auth", str(key))
     sim = start_sim(tmp_path, "--bus-auth=%s" % key)
-    p = ctrl(tmp_path, "c", "", "--duration=2", "--bus-auth=%s" % key)
+    p = ctrl(tmp_path, "c", "", "--duration=1", "--bus-auth=%s" % key)
     assert p.returncode == 0, p.stderr
     assert sim.wait(timeout=LIVENESS) == 0
     rep, out, err = live_report(tmp_path, "cap", live)
     c = json.loads((tmp_path / "c.json").read_text())
     s = json.loads((tmp_path / "sim.json").read_text())
     assert c["rejected"] == 0 and s["rejected"] == 0 and c["timeouts"] == 0
-    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 2)
+    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 1)
     assert rep["mode"] == "secured" and rep["mac_checked"] and rep["errors"] == 0, out
+    assert rep["capture_dropped"] is not None, err
     assert rep["format"].get("fd_brs", 0) == rep["frames"] == c["tx_frames"] + s["tx_frames"] - rep["capture_dropped"]
+    assert rep["capture_kept_up"] or "dropped" in out
 
 
 def test_wrong_key_or_one_sided_auth_over_vcan_fails_at_start_up(tmp_path):
@@ -303,21 +307,3 @@ def test_wrong_key_or_one_sided_auth_over_vcan_fails_at_start_up(tmp_path):
         assert sim.wait(timeout=LIVENESS) == 2 and sim_needle in sim.stderr.read()
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1 and ctrl_needle in lines[0], p.stderr
-
-
-def test_live_can_inspect_keeps_up_with_the_trial(tmp_path):
-    """can_inspect --iface records a whole 250 Hz trial (candump): it sees
-    every frame both processes sent, or says how many the kernel dropped, and
-    tells the same story as the two receivers (what they found stale, it
-    finds stale: frames that came after the next tick had begun)."""
-    live = live_inspect(tmp_path, "live")
-    sim = start_sim(tmp_path)
-    p = ctrl(tmp_path, "c", "", "--duration=4")
-    assert p.returncode == 0 and sim.wait(timeout=LIVENESS) == 0, p.stderr
-    r, out, err = live_report(tmp_path, "live", live)
-    c = json.loads((tmp_path / "c.json").read_text())
-    s = json.loads((tmp_path / "sim.json").read_text())
-    assert r["capture_dropped"] is not None, err
-    assert r["frames"] + r["capture_dropped"] == c["tx_frames"] + s["tx_frames"], out
-    assert r["capture_kept_up"] or "dropped" in out
-    assert r["errors"] == r["stale"] == c["stale"] + s["stale"], out

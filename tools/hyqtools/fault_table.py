@@ -4,7 +4,7 @@
 Every fault that has a time starts at 165 s, in the test phase, when the network alone
 drives; drop and dup act on the whole trial. Each row is one real trial of ./hyq_ctrl.
 --bus: the bus faults over --hal=vbus instead (frame level: corrupt, drop, dup, busoff,
-kill-sim), with what the world side reported (hal_health: valve watchdog, bus faults).
+kill-sim, replay), with what the world side reported (hal_health: valve watchdog, bus faults).
 
   .venv/bin/python -m hyqtools.fault_table --out=DIR [--jobs=N] [--hal=ode | --bus] [-- EXTRA-HYQ_CTRL-OPTIONS]
 """
@@ -31,7 +31,7 @@ BUS_FAULTS = [
     "corrupt:0.001", "corrupt:0.01", "corrupt:0.05",
     "drop:0.001", "drop:0.01", "dup:0.2",
     "busoff:165:0.012", "busoff:165:0.1", "busoff:165:1",
-    "kill-sim:165",
+    "kill-sim:165", "replay:165:1",
 ]
 
 
@@ -65,7 +65,8 @@ def world_side(s):
     parts = ["%s at %.3f s" % (f["name"], f["t"]) for f in h.get("faults", [])]
     if h.get("valve_timeouts"):
         parts.append("valve watchdog tripped %d x" % h["valve_timeouts"])
-    for key, label in (("frames_rejected", "rejected"), ("frames_lost", "lost"), ("ticks_degraded", "degraded ticks")):
+    for key, label in (("frames_replayed", "replayed"), ("frames_rejected", "rejected"), ("frames_lost", "lost"),
+                       ("ticks_degraded", "degraded ticks")):
         if h.get(key):
             parts.append("%d %s" % (h[key], label))
     return ", ".join(parts) or "-"
