@@ -588,10 +588,10 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         snprintf(h->error, sizeof(h->error), "send SYNC: %s", strerror(-rc));
         return rc;
     }
-    /* mask: sensor frames accepted; seen: sensor frames of this tick that
-     * arrived rejected (or were dropped on arrival) -- most likely nothing
-     * more will come for those.  A rejected frame of another tick (stale,
-     * replayed) does not end the wait for the genuine one. */
+    /* mask: sensor frames accepted; seen: sensor frames that arrived rejected
+     * and may have been this tick's (or were dropped on arrival) -- most
+     * likely nothing more will come for those.  A valid frame of another tick
+     * (stale, replayed) does not end the wait for the genuine one. */
     uint32_t mask = 0, seen = 0;
     int any = 0;
     uint64_t last_ts = 0;
@@ -602,10 +602,13 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             wait_ms = BUS_LOST_WAIT_MS;
     }
     const uint64_t end = mono_ms() + (uint64_t)wait_ms;
-    /* Once every slot has its frame or a rejected one of this tick, only a
-     * short grace (timeout / BUS_LOST_TICKS) is left for a genuine frame that
-     * may still come after a forged or replayed one. */
-    const uint64_t grace_ms = (uint64_t)(b->timeout_ms + (int)BUS_LOST_TICKS - 1) / BUS_LOST_TICKS;
+    /* Once every slot has its frame or a rejected one that may be this tick's,
+     * only a short grace (timeout / BUS_LOST_TICKS, at most BUS_LOST_WAIT_MS)
+     * is left for a genuine frame that may still come after a forged or
+     * replayed one. */
+    uint64_t grace_ms = (uint64_t)(b->timeout_ms + (int)BUS_LOST_TICKS - 1) / BUS_LOST_TICKS;
+    if (grace_ms > BUS_LOST_WAIT_MS)
+        grace_ms = BUS_LOST_WAIT_MS;
     uint64_t grace_end = 0;
     while (mask != HYQ_CAN_SENSOR_ALL) {
         uint64_t ts = 0;
@@ -635,7 +638,9 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         }
         const int idx = hyq_can_accept(&b->ep, &f);
         if (idx < 0) {
-            if (hyq_can_names_current_tick(&b->ep, &f))
+            /* a valid frame of another tick (stale) is not this tick's; anything
+             * else rejected may be this tick's frame, corrupted */
+            if (idx != HYQ_CAN_REJ_STALE)
                 seen |= sensor_slot(&f);
             continue;
         }

@@ -174,13 +174,6 @@ static int fresh(const hyq_can_endpoint_t *ep, int idx, uint32_t tick)
     return ahead == 0u;
 }
 
-int hyq_can_names_current_tick(const hyq_can_endpoint_t *ep, const hyq_can_frame_t *f)
-{
-    const int idx = hyq_can_msg_index(f->id);
-    if (idx < 0 || hyq_can_frame_form(f) != (ep->auth ? HYQ_CAN_FORM_SECURED : HYQ_CAN_FORM_PLAIN))
-        return 0;
-    return named_tick(ep, &MSGS[idx], f->data) == (ep->tick & HYQ_E2E_TICK_MASK);
-}
 
 int hyq_can_msg_index(uint32_t id)
 {

@@ -144,10 +144,6 @@ unsigned hyq_can_msg_cycle_ms(int idx); /* 0: event-driven */
  * counter) and counts the outcome.  Returns the message index (>= 0: act on
  * it) or a hyq_can_reject_t.  An accepted SYNC sets ep->tick. */
 int hyq_can_accept(hyq_can_endpoint_t *ep, const hyq_can_frame_t *f);
-/* 1 if a frame of a DBC message names the endpoint's current tick (whatever
- * its CRC): a frame the lock-step may be waiting for. */
-int hyq_can_names_current_tick(const hyq_can_endpoint_t *ep, const hyq_can_frame_t *f);
-
 /* ---- senders: pack, clamp to the DBC range, counter + CRC for the tick ---- */
 /* SYNC(tick) also makes `tick` the controller's tick in force. */
 void hyq_can_make_sync(hyq_can_endpoint_t *ep, uint32_t tick, hyq_can_frame_t *f);
