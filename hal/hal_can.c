@@ -5,11 +5,19 @@
  *   can:IFACE[,timeout=MS][,connect=MS][,spin=US][,stats=PATH]
  *        SocketCAN (e.g. can:vcan0) with ./hyq_sim --bus=can:IFACE, or the
  *        robot, on the other end.
- *   vbus[:stats=PATH][,log=PATH]
+ *   vbus[:stats=PATH][,log=PATH][,nodes-key=KEYFILE|none]
  *        the same frames over an in-process virtual bus to the ODE HyQ
  *        (sim_bridge/bus/can_sim_nodes.c): every ordinary trial exercises the codec
  *        and the E2E checks, deterministically, and gives bit for bit the
- *        trial a two-process run over vcan gives.
+ *        trial a two-process run over vcan gives.  nodes-key: the in-process
+ *        nodes use another key than --bus-auth's, or none (to test the
+ *        start-up checks).
+ *
+ * --bus-auth=KEYFILE (world->bus_auth_keyfile): every frame authenticated
+ * (CAN FD, truncated AES-CMAC, hal/can/can_auth.h).  A start-up handshake
+ * whose answers fail authentication, or come authenticated when ours are not
+ * (or the other way round), ends hal_open with a one-line message naming the
+ * fix (-EACCES).
  *
  * One tick: read_sensors sends SYNC(k) and waits (lock-step, with a timeout)
  * for the 12 sensor frames; write_command sends the 4 valve frames.  A tick
@@ -31,6 +39,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "can/can_auth.h"
 #include "can/can_frame_faults.h"
 #include "can/can_stats.h"
 #include "bus/can_sim_nodes.h"
@@ -74,9 +83,13 @@ typedef struct {
     can_vbus_t *vbus;
     can_transport_t peer;
     can_sim_nodes_t nodes;
-    /* what the nodes report */
-    uint8_t node_state[HYQ_CAN_NUM_NODES], node_fault[HYQ_CAN_NUM_NODES], node_rejected[HYQ_CAN_NUM_NODES];
-    uint32_t heartbeats;
+    /* what the nodes report; their receive counters unwrapped from the
+     * heartbeats' 28-bit StatCount */
+    uint8_t node_state[HYQ_CAN_NUM_NODES], node_fault[HYQ_CAN_NUM_NODES];
+    uint64_t node_stats[HYQ_CAN_NUM_NODES][HYQ_CAN_NUM_STAT_KINDS];
+    uint32_t node_stat_wire[HYQ_CAN_NUM_NODES][HYQ_CAN_NUM_STAT_KINDS];
+    uint32_t node_stat_seen[HYQ_CAN_NUM_NODES];   /* bit per kind: reported at least once */
+    uint32_t heartbeats, ctrl_heartbeats;
     /* lock-step round trip SYNC sent -> last sensor frame received (kernel time stamps) */
     uint64_t rtt_n, rtt_sum_us, rtt_max_us;
     uint64_t timeouts;            /* ticks that ended at their deadline with frames missing */
@@ -84,13 +97,18 @@ typedef struct {
     hyq_sensors_t last;           /* every sensor group's last received value */
     uint32_t silent_ticks;        /* ticks in a row without any frame */
     uint64_t ticks_degraded, ticks_silent;
-    int bus_off;
+    int bus_off, finished, sim_dead;
     hal_health_t faults;          /* only n_faults / faults[] used: the bus faults seen */
     /* injected faults (--fault=...), active between connect and shutdown */
     can_ff_t ff;
     int faults_on;
     hyq_can_frame_t dup_rx;
     int have_dup_rx;
+    can_auth_t *auth, *nodes_auth; /* --bus-auth; vbus: the in-process nodes' key */
+    char nodes_key[200];           /* vbus: nodes-key=KEYFILE|none ("": --bus-auth's) */
+    /* replay: the attacker's frames for the controller, read ahead of the bus */
+    hyq_can_frame_t replay_rx[2 * HYQ_CAN_NUM_MESSAGES];
+    int replay_n, replay_next;
 } hal_bus_t;
 
 /* Injected faults act from the second tick on: the controller starts from
@@ -125,7 +143,8 @@ static uint64_t mono_ms(void)
     return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
 }
 
-/* One candump -L line: "(sec.usec) vbus ID#DATA", virtual time. */
+/* One candump -L line: "(sec.usec) vbus ID#DATA" (CAN FD: "ID##FLAGS DATA",
+ * FLAGS a hex digit, 1 = bit-rate switch), virtual time. */
 static void log_frame(hal_bus_t *b, const hyq_can_frame_t *f)
 {
     if (!b->log)
@@ -133,6 +152,8 @@ static void log_frame(hal_bus_t *b, const hyq_can_frame_t *f)
     const uint64_t t = b->vbus->now_us;
     fprintf(b->log, "(%llu.%06llu) vbus %03X#", (unsigned long long)(t / 1000000u), (unsigned long long)(t % 1000000u),
             (unsigned)(f->id & HYQ_CAN_SFF_MASK));
+    if (f->flags & HYQ_CAN_FLAG_FD)
+        fprintf(b->log, "#%X", (f->flags & HYQ_CAN_FLAG_BRS) ? 1u : 0u);
     for (unsigned i = 0; i < f->len; i++)
         fprintf(b->log, "%02X", f->data[i]);
     fputc('\n', b->log);
@@ -146,6 +167,8 @@ static int bus_send_raw(hal_bus_t *b, const hyq_can_frame_t *f)
         int rc = can_send(&b->tr, f);
         if (rc == 0 && b->vbus)
             log_frame(b, f);
+        if (rc == 0)
+            can_ff_record(&b->ff, b->tick, f);
         if (rc != -EAGAIN)
             return rc;
         if (b->vbus || mono_ms() > end)
@@ -179,12 +202,19 @@ static int bus_send(hal_bus_t *b, const hyq_can_frame_t *f)
  * 2 = a frame arrived but the injector dropped it (its id is in *f), -errno. */
 static int bus_recv(hal_bus_t *b, hyq_can_frame_t *f, uint64_t *ts)
 {
+    if (b->replay_next < b->replay_n) { /* an attacker's frames were on the bus first */
+        *f = b->replay_rx[b->replay_next++];
+        *ts = 0;
+        return 1;
+    }
     if (b->have_dup_rx) {
         *f = b->dup_rx;
         b->have_dup_rx = 0;
         return 1;
     }
     int r = can_recv(&b->tr, f, ts);
+    if (r == 1)
+        can_ff_record(&b->ff, b->tick, f);
     if (r != 1 || !faulting(b))
         return r;
     const int copies = can_ff_filter(&b->ff, f);
@@ -202,9 +232,9 @@ static void nodes_pump(void *user)
     hal_bus_t *b = user;
     hyq_can_frame_t f, out[CAN_SIM_MAX_REPLY];
     uint64_t ts;
-    const int dead = faulting(b) && can_ff_sim_dead(&b->ff, b->tick);
+    b->sim_dead |= faulting(b) && can_ff_sim_dead(&b->ff, b->tick); /* and stays dead, SHUTDOWN too */
     while (can_recv(&b->peer, &f, &ts) == 1) {
-        if (dead)
+        if (b->sim_dead)
             continue;
         const int n = can_sim_nodes_on_frame(&b->nodes, &f, out);
         for (int i = 0; i < n; i++)
@@ -215,16 +245,61 @@ static void nodes_pump(void *user)
 
 static void on_heartbeat(hal_bus_t *b, int idx, const hyq_can_frame_t *f)
 {
-    uint8_t st, fault, rej;
-    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &rej);
+    uint8_t st, fault, kind;
+    uint32_t count;
+    const int node = hyq_can_read_heartbeat(idx, f, &st, &fault, &kind, &count);
     if (node > 0 && node < (int)HYQ_CAN_NUM_NODES) {
         b->node_state[node] = st;
         b->node_fault[node] = fault;
-        b->node_rejected[node] = rej;
         b->heartbeats++;
+        if (kind < HYQ_CAN_NUM_STAT_KINDS) { /* counters only grow: the difference mod 2^28 */
+            const uint32_t prev = (b->node_stat_seen[node] >> kind) & 1u ? b->node_stat_wire[node][kind] : 0u;
+            b->node_stats[node][kind] += (uint32_t)((count - prev) % HYQ_CAN_STAT_COUNT_MOD);
+            b->node_stat_wire[node][kind] = count;
+            b->node_stat_seen[node] |= 1u << kind;
+        }
         if (fault != HYQ_FAULT_NONE)
-            bus_fault(b, fault); /* e.g. the valve watchdog's CMD_TIMEOUT */
+            bus_fault(b, fault); /* e.g. the valve watchdog's CMD_TIMEOUT, the nodes' FRAME_FLOOD */
     }
+}
+
+/* A receive counter of the nodes: the largest any node reported (in the
+ * simulator one receiver plays all six, so they agree). */
+static uint64_t nodes_stat(const hal_bus_t *b, unsigned kind)
+{
+    uint64_t v = 0;
+    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
+        v = b->node_stats[n][kind] > v ? b->node_stats[n][kind] : v;
+    return v;
+}
+
+static uint64_t nodes_rejected(const hal_bus_t *b)
+{
+    hyq_can_rx_stats_t s;
+    memset(&s, 0, sizeof(s));
+#define NODE_STAT(value, NAME, field) s.field = nodes_stat(b, value);
+    HYQ_CAN_STAT_KINDS(NODE_STAT)
+#undef NODE_STAT
+    return hyq_can_rejected(&s);
+}
+
+/* The start-up handshake's verdict on the nodes' frames that were refused:
+ * authenticated where ours are not, plain where ours are, or failing our MAC.
+ * 0 while nothing says the two ends disagree. */
+static int auth_mismatch(hal_t *h, hal_bus_t *b, unsigned other_form, unsigned bad_mac, unsigned good)
+{
+    if (good || (other_form < 2u && bad_mac < 2u)) /* (the nodes' answer to a bad ARM: all six heartbeats) */
+        return 0;
+    if (other_form >= 2u && b->auth)
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes do not authenticate their frames: start ./hyq_sim with the same --bus-auth=KEYFILE");
+    else if (other_form >= 2u)
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes authenticate their frames (CAN FD with a MAC): give hyq_ctrl the same --bus-auth=KEYFILE");
+    else
+        snprintf(h->error, sizeof(h->error),
+                 "the nodes' frames fail authentication (bad MAC): the two ends use different --bus-auth keys");
+    return -EACCES;
 }
 
 /* ARM, then wait until every node reports ARMED (re-sending ARM meanwhile). */
@@ -232,6 +307,8 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
 {
     const uint64_t end = mono_ms() + (uint64_t)b->connect_ms;
     uint64_t next_arm = 0;
+    unsigned other_form = 0, bad_mac = 0, good = 0;
+    int rc;
     for (;;) {
         int armed = 1;
         for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
@@ -248,8 +325,14 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
         }
         if (now >= next_arm) {
             hyq_can_frame_t f;
-            hyq_can_make_arm(&b->ep, HYQ_ARM_ARM, &f);
-            int rc = bus_send(b, &f);
+            hyq_can_make_arm(&b->ep, HYQ_ARM_ARM, b->tick, &f);
+            rc = bus_send(b, &f);
+            if (rc == -EINVAL && b->auth && !b->tr.fd_capable) {
+                snprintf(h->error, sizeof(h->error),
+                         "--bus-auth sends CAN FD frames and %s carries classic CAN only: ip link set %s mtu 72",
+                         b->iface, b->iface);
+                return -EINVAL;
+            }
             if (rc != 0) {
                 snprintf(h->error, sizeof(h->error), "send ARM: %s", strerror(-rc));
                 return rc;
@@ -270,9 +353,20 @@ static int bus_connect(hal_t *h, hal_bus_t *b)
             }
             continue;
         }
+        const hyq_can_form_t form = hyq_can_frame_form(&f);
+        const uint64_t macs = b->ep.stats.bad_mac;
         const int idx = hyq_can_accept(&b->ep, &f);
-        if (idx >= 0)
+        const int from_node = form != HYQ_CAN_FORM_OTHER && hyq_can_msg_sender(hyq_can_msg_index(f.id)) != HYQ_CAN_NODE_CTRL;
+        if (idx >= 0) {
+            good++;
             on_heartbeat(b, idx, &f);
+        } else if (from_node && form == (b->auth ? HYQ_CAN_FORM_PLAIN : HYQ_CAN_FORM_SECURED)) {
+            other_form++;
+        } else if (b->ep.stats.bad_mac > macs) {
+            bad_mac++;
+        }
+        if ((rc = auth_mismatch(h, b, other_form, bad_mac, good)) != 0)
+            return rc;
     }
 }
 
@@ -319,8 +413,11 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
             }
         } else if (!strcmp(tok, "stats")) {
             snprintf(b->stats_path, sizeof(b->stats_path), "%s", v);
+        } else if (!strcmp(tok, "nodes-key") && !need_iface && *v) {
+            snprintf(b->nodes_key, sizeof(b->nodes_key), "%s", v);
         } else {
-            snprintf(h->error, sizeof(h->error), "unknown argument '%s' (known: timeout, connect, spin, stats; vbus: log)", tok);
+            snprintf(h->error, sizeof(h->error),
+                     "unknown argument '%s' (known: timeout, connect, spin, stats; vbus: log, nodes-key)", tok);
             return -EINVAL;
         }
     }
@@ -333,19 +430,39 @@ static int parse_args(hal_t *h, hal_bus_t *b, const char *args, int need_iface)
 
 static void bus_close(hal_t *h);
 
+/* --bus-auth: the controller's key (and on vbus the nodes'); 0 or -EINVAL. */
+static int open_keys(hal_t *h, hal_bus_t *b, const world_options_t *w)
+{
+    if (w->bus_auth_keyfile && !(b->auth = can_auth_open(w->bus_auth_keyfile, h->error, sizeof(h->error))))
+        return -EINVAL;
+    if (!b->vbus)
+        return 0;
+    const char *nodes_file = !b->nodes_key[0] ? w->bus_auth_keyfile : strcmp(b->nodes_key, "none") ? b->nodes_key : NULL;
+    if (nodes_file && !(b->nodes_auth = can_auth_open(nodes_file, h->error, sizeof(h->error))))
+        return -EINVAL;
+    hyq_can_endpoint_set_auth(&b->nodes.ep, can_auth_mac(b->nodes_auth));
+    return 0;
+}
+
 static int open_common(hal_t *h, hal_bus_t *b, const world_options_t *w)
 {
     hyq_can_endpoint_init(&b->ep, HYQ_CAN_MASK_CTRL);
     b->tick_us = (uint64_t)(w->physics_dt * w->substeps * 1e6 + 0.5);
     can_ff_init(&b->ff, w->seed);
     h->priv = b;
-    int rc = bus_connect(h, b);
-    if (rc != 0) {
-        bus_close(h);
-        h->priv = NULL;
+    int rc = open_keys(h, b, w);
+    if (rc == 0) {
+        hyq_can_endpoint_set_auth(&b->ep, can_auth_mac(b->auth));
+        rc = bus_connect(h, b);
     }
-    b->faults_on = rc == 0; /* the connect handshake itself is never faulted */
-    return rc;
+    if (rc != 0) {
+        b->finished = rc == -EACCES || !b->auth != !w->bus_auth_keyfile; /* no SHUTDOWN the nodes refuse anyway */
+        bus_close(h); /* frees b */
+        h->priv = NULL;
+        return rc;
+    }
+    b->faults_on = 1; /* the connect handshake itself is never faulted */
+    return 0;
 }
 
 static int can_open(hal_t *h, const char *args, const world_options_t *w)
@@ -449,12 +566,22 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         b->tr.health.state = CAN_BUS_ERROR_ACTIVE;
     }
     drain(b, 1);
+    if (faulting(b)) { /* replay: recorded frames reach both ends ahead of this tick's genuine ones */
+        hyq_can_frame_t rp[2 * HYQ_CAN_NUM_MESSAGES];
+        const int n = can_ff_replay(&b->ff, b->tick, 1, rp, (int)(sizeof(rp) / sizeof(rp[0])));
+        for (int i = 0; i < n; i++)
+            bus_send_raw(b, &rp[i]);
+        b->replay_n = can_ff_replay(&b->ff, b->tick, 0, b->replay_rx,
+                                    (int)(sizeof(b->replay_rx) / sizeof(b->replay_rx[0])));
+        b->replay_next = 0;
+    }
     hyq_can_make_sync(&b->ep, b->tick, &f);
     const uint64_t t_sync = wall_us();
     int rc = bus_send(b, &f);
-    if (rc == 0 && b->tick % HYQ_CAN_HEARTBEAT_TICKS == 0) {
-        const uint8_t state = HYQ_NODE_ARMED;
-        hyq_can_make_heartbeat(&b->ep, HYQ_CAN_NODE_CTRL, state, HYQ_FAULT_NONE, hyq_can_rejected(&b->ep.stats), &f);
+    if (rc == 0 && b->tick % HYQ_CAN_HEARTBEAT_TICKS == 0) { /* with the next of our receive counters */
+        const unsigned kind = b->ctrl_heartbeats++ % HYQ_CAN_NUM_STAT_KINDS;
+        hyq_can_make_heartbeat(&b->ep, HYQ_CAN_NODE_CTRL, HYQ_NODE_ARMED, b->ep.flood ? HYQ_FAULT_FRAME_FLOOD : HYQ_FAULT_NONE,
+                               kind, hyq_can_stat(&b->ep.stats, kind), &f);
         rc = bus_send(b, &f);
     }
     if (rc != 0) {
@@ -462,7 +589,9 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         return rc;
     }
     /* mask: sensor frames accepted; seen: sensor frames that arrived rejected
-     * (or were dropped on arrival) -- nothing more will come for those */
+     * and may have been this tick's (or were dropped on arrival) -- most
+     * likely nothing more will come for those.  A valid frame of another tick
+     * (stale, replayed) does not end the wait for the genuine one. */
     uint32_t mask = 0, seen = 0;
     int any = 0;
     uint64_t last_ts = 0;
@@ -473,7 +602,15 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
             wait_ms = BUS_LOST_WAIT_MS;
     }
     const uint64_t end = mono_ms() + (uint64_t)wait_ms;
-    while ((mask | seen) != HYQ_CAN_SENSOR_ALL) {
+    /* Once every slot has its frame or a rejected one that may be this tick's,
+     * only a short grace (timeout / BUS_LOST_TICKS, at most BUS_LOST_WAIT_MS)
+     * is left for a genuine frame that may still come after a forged or
+     * replayed one. */
+    uint64_t grace_ms = (uint64_t)(b->timeout_ms + (int)BUS_LOST_TICKS - 1) / BUS_LOST_TICKS;
+    if (grace_ms > BUS_LOST_WAIT_MS)
+        grace_ms = BUS_LOST_WAIT_MS;
+    uint64_t grace_end = 0;
+    while (mask != HYQ_CAN_SENSOR_ALL) {
         uint64_t ts = 0;
         int r = bus_recv(b, &f, &ts);
         if (r < 0) {
@@ -482,11 +619,14 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         }
         if (r == 0) {
             const uint64_t now = mono_ms();
-            int w = now < end ? can_wait(&b->tr, (int)(end - now)) : 0;
+            if ((mask | seen) == HYQ_CAN_SENSOR_ALL && !grace_end)
+                grace_end = now + grace_ms < end ? now + grace_ms : end;
+            const uint64_t until = grace_end ? grace_end : end;
+            int w = now < until ? can_wait(&b->tr, (int)(until - now)) : 0;
             if (w < 0)
                 return w;
-            if (w == 0 && (b->vbus || mono_ms() >= end)) {
-                b->timeouts++;
+            if (w == 0 && (b->vbus || mono_ms() >= until)) {
+                b->timeouts += (mask | seen) != HYQ_CAN_SENSOR_ALL;
                 break; /* the deadline: go on with what arrived */
             }
             continue;
@@ -498,7 +638,10 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
         }
         const int idx = hyq_can_accept(&b->ep, &f);
         if (idx < 0) {
-            seen |= sensor_slot(&f);
+            /* a valid frame of another tick (stale) is not this tick's; anything
+             * else rejected may be this tick's frame, corrupted */
+            if (idx != HYQ_CAN_REJ_STALE)
+                seen |= sensor_slot(&f);
             continue;
         }
         const uint32_t bit = hyq_can_read_sensor(idx, &f, &b->last);
@@ -511,6 +654,8 @@ static int bus_read_sensors(hal_t *h, hyq_sensors_t *out, uint64_t *now_us)
     }
     if (b->ep.stats.counter_errors > 0)
         bus_fault(b, HYQ_FAULT_FRAME_ERRORS); /* a message's wrong-counter bucket overflowed */
+    if (b->ep.flood)
+        bus_fault(b, HYQ_FAULT_FRAME_FLOOD);  /* rejected frames outnumbered a message's genuine ones */
     if (!any) {
         b->ticks_silent++;
         if (++b->silent_ticks >= BUS_LOST_TICKS) {
@@ -555,19 +700,14 @@ static int bus_write_command(hal_t *h, const hyq_command_t *cmd)
     return 0;
 }
 
-/* The nodes' own count of rejected frames, from their last heartbeats (the largest). */
-static unsigned nodes_rejected_max(const hal_bus_t *b)
-{
-    unsigned m = 0;
-    for (unsigned n = 1; n < HYQ_CAN_NUM_NODES; n++)
-        m = b->node_rejected[n] > m ? b->node_rejected[n] : m;
-    return m;
-}
-
 static void write_stats(const hal_bus_t *b)
 {
-    const unsigned nodes_rej = nodes_rejected_max(b);
-    char line[2048];
+    hyq_can_rx_stats_t nodes; /* the nodes' own counts, from their heartbeats */
+    memset(&nodes, 0, sizeof(nodes));
+#define NODE_STAT(value, NAME, field) nodes.field = nodes_stat(b, value);
+    HYQ_CAN_STAT_KINDS(NODE_STAT)
+#undef NODE_STAT
+    char line[3200];
     json_out_t j;
     json_init_line(&j, line, sizeof(line));
     json_begin_object(&j, NULL);
@@ -578,8 +718,16 @@ static void write_stats(const hal_bus_t *b)
     json_int(&j, "ticks_degraded", (long long)b->ticks_degraded);
     json_int(&j, "ticks_silent", (long long)b->ticks_silent);
     json_int(&j, "bus_off_count", (long long)b->tr.health.bus_off_count);
-    json_int(&j, "nodes_rejected_max", nodes_rej);
+    json_bool(&j, "frame_flood", b->ep.flood);
     json_int(&j, "heartbeats", b->heartbeats);
+    json_begin_object(&j, "nodes");
+    can_stats_rx_json(&j, &nodes);
+    json_end_object(&j);
+    if (b->vbus) { /* in process we also know the nodes' counts without the bus */
+        json_begin_object(&j, "nodes_local");
+        can_stats_rx_json(&j, &b->nodes.ep.stats);
+        json_end_object(&j);
+    }
     json_number(&j, "rtt_mean_us", b->rtt_n ? (double)b->rtt_sum_us / (double)b->rtt_n : 0.0);
     json_int(&j, "rtt_max_us", (long long)b->rtt_max_us);
     json_begin_object(&j, "injected");
@@ -588,6 +736,7 @@ static void write_stats(const hal_bus_t *b)
     json_int(&j, "duplicated", (long long)b->ff.counts.duplicated);
     json_int(&j, "busoff_ticks", (long long)b->ff.counts.busoff_ticks);
     json_int(&j, "busoff_frames", (long long)b->ff.counts.busoff_frames);
+    json_int(&j, "replayed", (long long)b->ff.counts.replayed);
     json_end_object(&j);
     json_end_object(&j);
     if (b->stats_path[0]) {
@@ -603,22 +752,47 @@ static void write_stats(const hal_bus_t *b)
         fprintf(stderr, "hal %s: %s\n", b->iface, line);
 }
 
+/* After SHUTDOWN every node answers with all its receive counters: read them
+ * (over can:IFACE waiting up to timeout=MS), so the counts end exact. */
+static void read_final_report(hal_bus_t *b)
+{
+    const uint32_t want = b->heartbeats + (HYQ_CAN_NUM_NODES - 1u) * HYQ_CAN_NUM_STAT_KINDS;
+    const uint64_t end = mono_ms() + (uint64_t)b->timeout_ms;
+    if (b->vbus)
+        nodes_pump(b);
+    while (b->heartbeats < want) {
+        drain(b, 1);
+        if (b->vbus || b->heartbeats >= want || mono_ms() >= end || b->silent_ticks >= BUS_LOST_TICKS)
+            break;
+        can_wait(&b->tr, (int)(end - mono_ms()));
+    }
+}
+
+/* The end of the trial: SHUTDOWN (the nodes stop; ./hyq_sim exits), the
+ * nodes' final report, the statistics. */
+static void bus_finish(hal_t *h)
+{
+    hal_bus_t *b = h->priv;
+    if (!b || b->finished || !b->tr.ops)
+        return;
+    b->finished = 1;
+    b->faults_on = 0; /* SHUTDOWN must get through */
+    b->have_dup_rx = 0;
+    hyq_can_frame_t f;
+    hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, b->tick, &f);
+    if (bus_send(b, &f) == 0)
+        read_final_report(b);
+    write_stats(b);
+}
+
 static void bus_close(hal_t *h)
 {
     hal_bus_t *b = h->priv;
     if (!b)
         return;
-    b->faults_on = 0; /* SHUTDOWN must get through */
-    b->have_dup_rx = 0;
-    if (b->tr.ops) {
-        hyq_can_frame_t f;
-        hyq_can_make_arm(&b->ep, HYQ_ARM_SHUTDOWN, &f); /* the nodes stop; ./hyq_sim exits */
-        bus_send(b, &f);
-        if (b->vbus)
-            nodes_pump(b);
-        write_stats(b);
+    bus_finish(h);
+    if (b->tr.ops)
         can_close(&b->tr);
-    }
     if (b->log)
         fclose(b->log);
     if (b->vbus) {
@@ -626,6 +800,8 @@ static void bus_close(hal_t *h)
         can_sim_nodes_free(&b->nodes);
         free(b->vbus);
     }
+    can_auth_close(b->auth);
+    can_auth_close(b->nodes_auth);
     free(b);
     h->priv = NULL;
 }
@@ -646,24 +822,27 @@ static int bus_health(hal_t *h, hal_health_t *out)
     const hal_bus_t *b = h->priv;
     *out = b->faults;
     out->valve_timeouts = -1;
-    uint64_t rejected = hyq_can_rejected(&b->ep.stats), lost = b->ep.stats.lost;
-    if (b->vbus) { /* the nodes are in this process: their own counts */
+    if (b->vbus) { /* the simulator is in this process */
         hyq_sim_state_t st;
         hyq_sim_read(b->nodes.sim, &st);
         out->valve_timeouts = st.valve_timeouts;
-        rejected += hyq_can_rejected(&b->nodes.ep.stats);
-        lost += b->nodes.ep.stats.lost;
-    } else {
-        rejected += nodes_rejected_max(b);
     }
-    out->frames_rejected = rejected;
-    out->frames_lost = lost;
+    /* the nodes' counts as they reported them over the bus (vbus too: the same path) */
+    out->frames_rejected = hyq_can_rejected(&b->ep.stats) + nodes_rejected(b);
+    out->frames_lost = b->ep.stats.lost + nodes_stat(b, HYQ_CAN_STAT_KIND_LOST);
+    out->n_rx = (int)HYQ_CAN_NUM_STAT_KINDS;
+    for (unsigned k = 0; k < HYQ_CAN_NUM_STAT_KINDS && k < HAL_HEALTH_MAX_RX; k++) {
+        out->rx[k].name = hyq_can_stat_name(k);
+        out->rx[k].ctrl = hyq_can_stat(&b->ep.stats, k);
+        out->rx[k].nodes = nodes_stat(b, k);
+    }
     out->ticks_degraded = b->ticks_degraded;
     out->ticks_silent = b->ticks_silent;
     out->frames_corrupted = b->ff.counts.corrupted;
     out->frames_dropped = b->ff.counts.dropped;
     out->frames_duplicated = b->ff.counts.duplicated;
     out->busoff_ticks = b->ff.counts.busoff_ticks;
+    out->frames_replayed = b->ff.counts.replayed;
     return 0;
 }
 
@@ -675,6 +854,7 @@ const hal_ops_t hal_can_ops = {
     .write_command = bus_write_command,
     .ground_truth = NULL,
     .inject = bus_inject,
+    .finish = bus_finish,
     .close = bus_close,
     .health = bus_health,
 };
@@ -687,6 +867,7 @@ const hal_ops_t hal_vbus_ops = {
     .write_command = bus_write_command,
     .ground_truth = NULL,
     .inject = bus_inject,
+    .finish = bus_finish,
     .close = bus_close,
     .health = bus_health,
 };

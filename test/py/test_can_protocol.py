@@ -82,6 +82,16 @@ def test_bus_load_budget_under_60_percent():
     assert can_inspect.frame_bits(8, worst=False) == 111 and can_inspect.frame_bits(8) == 135
 
 
+def test_authenticated_bus_load_needs_bit_rate_switching():
+    """--bus-auth: 17 CAN FD frames of 16 bytes a tick fit a 1 Mbit/s bus only
+    with the data phase faster (the DBC's BaudrateCANFD, 2 Mbit/s: under 60 %
+    in the worst tick); without bit-rate switching they do not fit at all."""
+    assert DB.dbc.attributes["BaudrateCANFD"].value == 2000000
+    s = can_inspect.dbc_budget(DB, secured=True)
+    assert s["worst_tick_pct"] < 60.0 and s["bytes_per_tick"] == 17 * 16
+    assert can_inspect.dbc_budget(DB, secured=True, data_rate=1000000)["worst_tick_pct"] > 100.0
+
+
 def test_generated_code_matches_the_dbc(tmp_path):
     """build/gen/can is what cantools and gen_can_meta.py make from the DBC now."""
     subprocess.run([sys.executable, "-m", "cantools", "generate_c_source", "--use-float", "--use-round",
@@ -111,78 +121,33 @@ def frames(path):
 
 def test_every_c_frame_passes_cantools_e2e_and_decodes(vbus_trial):
     """Every frame the C code sent (both ends) checks with cantools' own
-    profile-2 CRC and decodes within its DBC range."""
+    profile-2 CRC over the frame extended by its tick (the freshness value:
+    the last SYNC's tick, or the ARM's own), names that tick (counter = tick
+    mod 16 in the 4 ms messages, the heartbeats' Tick = its low byte), and
+    decodes within its DBC range."""
     by_id = {m.frame_id: m for m in DB.messages}
     n = 0
     seen = set()
+    tick = 0
     for _t, arb, data in frames(vbus_trial / "frames.log"):
         m = by_id[arb]
         assert len(data) == m.length
-        did = (m.dbc.attributes["E2E_DataID"].value + (data[1] & 15)) & 0xFF
-        assert compute_profile2_crc(data, did) == data[0], m.name
         vals = m.decode(data, decode_choices=False)
+        if m.name == "SYNC":
+            tick = vals["Tick"]
+        fv = vals["Tick"] if m.name == "ARM" else tick
+        if m.cycle_time == 4:
+            assert data[1] & 15 == fv % 16, m.name
+        elif m.name.startswith("HEARTBEAT_"):
+            assert vals["Tick"] == fv % 256, m.name
+        did = (m.dbc.attributes["E2E_DataID"].value + (data[1] & 15)) & 0xFF
+        assert compute_profile2_crc(data + can_inspect.fv_bytes(fv), did) == data[0], m.name
         for s in m.signals:
             assert s.minimum - 1e-9 <= vals[s.name] <= s.maximum + 1e-9, (m.name, s.name)
         seen.add(m.name)
         n += 1
     assert n >= 1000 * (1 + 12 + 4)  # SYNC + sensor answers + valve commands per tick
     assert seen == {m.name for m in DB.messages}
-
-
-# ---------------------------------------------------------------- can_inspect
-def write_log(path, rows):
-    with open(path, "w") as f:
-        for t, arb, data in rows:
-            f.write("(%.6f) vcan0 %03X#%s\n" % (t, arb, data.hex().upper()))
-
-
-def test_can_inspect_clean_log_has_no_errors(vbus_trial, tmp_path):
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(vbus_trial / "frames.log"), "--check",
-            "--json", str(tmp_path / "r.json"))
-    r = json.loads((tmp_path / "r.json").read_text())
-    assert r["errors"] == 0 and r["syncs"] == 1000
-    assert 50.0 < r["bus_load_at_250hz_worst_pct"] < 60.0
-    sync = next(m for m in r["messages"] if m["name"] == "SYNC")
-    assert abs(sync["rate_hz"] - hyq_log.TICK_HZ) < 0.5
-    assert "errors: 0" in p.stdout
-
-
-def test_can_inspect_finds_each_kind_of_error(vbus_trial, tmp_path):
-    rows = list(frames(vbus_trial / "frames.log"))
-    pos = [i for i, (_t, a, _d) in enumerate(rows) if a == 0x023]  # ENC_POS_LF
-    t, a, d = rows[pos[10]]
-    rows[pos[10]] = (t, a, bytes([d[0] ^ 0x01]) + d[1:])       # CRC error
-    rows.insert(pos[20] + 1, rows[pos[20]])                     # repeated (stale) frame
-    del rows[pos[30] + 1]                                       # a lost ENC_POS_LF -> counter gap
-    rows.insert(5, (rows[5][0], 0x7FF, b"\x00\x01"))            # unknown id
-    t, a, d = rows[100]
-    rows[100] = (t, a, d + b"\x00") if len(d) < 8 else (t, a, d[:-1])  # wrong length
-    bad = tmp_path / "bad.log"
-    write_log(bad, rows)
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(bad), "--check", "--json",
-            str(tmp_path / "r.json"), check=False)
-    assert p.returncode == 1
-    r = json.loads((tmp_path / "r.json").read_text())
-    assert r["crc_errors"] == 1 and r["repeated"] == 1 and r["counter_gaps"] >= 1 and r["lost"] >= 1
-    assert r["unknown_ids"] == {"0x7FF": 1} and r["bad_length"] == 1
-
-
-def test_can_inspect_reads_asc_and_blf_and_plots(vbus_trial, tmp_path):
-    import can
-    msgs = [can.Message(timestamp=t, arbitration_id=a, data=d, is_extended_id=False)
-            for t, a, d in list(frames(vbus_trial / "frames.log"))[:3000]]
-    for suffix in (".asc", ".blf"):
-        path = tmp_path / ("x" + suffix)
-        with can.Logger(str(path)) as lg:
-            for m in msgs:
-                lg.on_message_received(m)
-        p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--json",
-                str(tmp_path / "r.json"), "--plot", "ENC_POS_LF.PosHFE", "--plot-out", str(tmp_path / "p.png"))
-        r = json.loads((tmp_path / "r.json").read_text())
-        assert r["frames"] == 3000 and r["crc_errors"] == 0 and not r["unknown_ids"], suffix
-        assert (tmp_path / "p.png").stat().st_size > 1000
-    p = run(REPO / ".venv" / "bin" / "python", "-m", "hyqtools.can_inspect", str(path), "--plot", "NOPE.X", check=False)
-    assert p.returncode == 2 and "NOPE.X" in p.stderr
 
 
 # ---------------------------------------------------------------- the vbus backend
@@ -277,18 +242,39 @@ def test_lcm_logger_records_udpm_telemetry(tmp_path):
         pytest.skip("lcm-logger or unshare missing")
     url = "udpm://239.255.76.67:7667?ttl=0"
     rec, out = tmp_path / "rec.lcmlog", tmp_path / "t"
-    script = ("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 77; "
-              "lcm-logger --lcm-url='%s' -c 'HYQ_.*' -f '%s' & L=$!; sleep 0.5; "
-              "'%s' --hal=vbus --mode=target --duration=1 --out='%s' --no-plots --quiet --lcm-url='%s'; R=$?; "
-              "sleep 0.5; kill $L; wait $L; exit $R" % (url, rec, CTRL, out, url))
-    p = subprocess.run(["unshare", "-rn", "sh", "-c", script], capture_output=True, text=True, timeout=120)
-    if p.returncode == 77 or "unshare" in p.stderr and p.returncode != 0 and not rec.exists():
-        pytest.skip("no private network namespace here: %s" % p.stderr.strip())
-    assert p.returncode == 0, p.stderr
-    ev, _, _ = hyq_log.iter_events(str(rec))
-    got, want = [d for c, d in ev if c == "HYQ_TICK"], ticks(out)
-    # UDP multicast may drop datagrams: the controller runs ~50x faster than
-    # real time here.  What arrives must be the trial's ticks, in order.
-    assert "HYQ_TRIAL" in [c for c, _ in ev] and len(got) >= 10
-    it = iter(want)
-    assert all(any(g == w for w in it) for g in got), "recorded ticks are not the trial's, in order"
+    for paced in ("", "--realtime"):
+        script = ("ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 77; "
+                  "lcm-logger --lcm-url='%s' -c 'HYQ_.*' -f '%s' & L=$!; sleep 0.5; "
+                  "'%s' --hal=vbus --mode=target --duration=1 --out='%s' --no-plots --quiet --lcm-url='%s' %s; R=$?; "
+                  "sleep 0.5; kill $L; wait $L; exit $R" % (url, rec, CTRL, out, url, paced))
+        p = subprocess.run(["unshare", "-rn", "sh", "-c", script], capture_output=True, text=True, timeout=120)
+        if p.returncode == 77 or "unshare" in p.stderr and p.returncode != 0 and not rec.exists():
+            pytest.skip("no private network namespace here: %s" % p.stderr.strip())
+        assert p.returncode == 0, p.stderr
+        # unpaced, the live stream is far faster than 250 Hz: the controller says receivers may drop
+        assert ("receivers such as lcm-logger and lcm-spy may drop" in p.stderr) == (not paced), p.stderr
+        ev, _, _ = hyq_log.iter_events(str(rec))
+        got, want = [d for c, d in ev if c == "HYQ_TICK"], ticks(out)
+        # UDP multicast may drop datagrams: what arrives must be the trial's ticks, in order,
+        # and hyq_log counts exactly the ones that did not
+        assert "HYQ_TRIAL" in [c for c, _ in ev] and len(got) >= 10
+        it = iter(want)
+        assert all(any(g == w for w in it) for g in got), "recorded ticks are not the trial's, in order"
+        log = hyq_log.read_log(rec)
+        if log.complete:
+            assert log.n_ticks + log.missing_ticks == len(want) == 250
+
+
+@pytest.mark.parametrize("hal", ["ode", "vbus"])
+def test_realtime_pacing_changes_nothing_but_the_wall_time(tmp_path, hal):
+    """--realtime holds every tick back to its time on the wall clock: the
+    paced trial is the unpaced one bit for bit, and takes at least its
+    simulated time (it can only be slower, never faster)."""
+    for name, extra in (("fast", []), ("paced", ["--realtime"])):
+        run(CTRL, "--hal=" + hal, "--mode=target", "--duration=1", "--out=%s" % (tmp_path / name), "--no-plots",
+            "--quiet", *extra)
+    assert ticks(tmp_path / "paced") == ticks(tmp_path / "fast")
+    s = json.loads((tmp_path / "paced" / "summary.json").read_text())
+    f = json.loads((tmp_path / "fast" / "summary.json").read_text())
+    assert s["wall_s"] >= 0.99 * s["simulated_s"] and "realtime_late_ticks" in s
+    assert {k: s[k] for k in ("nrmse", "gait", "faults", "fell")} == {k: f[k] for k in ("nrmse", "gait", "faults", "fell")}

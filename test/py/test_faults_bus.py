@@ -94,6 +94,35 @@ def test_frame_errors_when_a_counter_bucket_overflows(tmp_path):
     assert "FRAME_ERRORS" in hal_faults(s)
 
 
+def test_replayed_frames_with_every_counter_are_all_rejected_and_trip_frame_flood(tmp_path):
+    """replay:5:1 -- an attacker records the frames of every 4 ms message of
+    the 16 ticks before 5 s (every counter value) and for 1 s replays two per
+    message and tick towards their receivers, ahead of the genuine frames:
+    none is accepted (the trial is bit for bit the clean one), each is counted
+    at the end that got it (stale when young, bad CRC when older than 15
+    ticks), and the sustained replay trips FRAME_FLOOD within 10 ticks."""
+    _, clean = run(tmp_path, hal="vbus")
+    clean_ticks = ticks(tmp_path / "f")
+    _, s = run(tmp_path, "replay:5:1")
+    h = s["hal_health"]
+    assert ticks(tmp_path / "f") == clean_ticks
+    n_msgs = 17                                   # SYNC, 12 sensor frames, 4 valve commands
+    assert h["frames_replayed"] == 2 * n_msgs * 250
+    rx, rx0 = h["received"], clean["hal_health"]["received"]
+    for end in ("controller", "nodes"):
+        assert rx[end]["accepted"] == rx0[end]["accepted"], end
+        assert rx[end]["stale"] > 0 and rx[end]["bad_crc"] > 0, (end, rx[end])
+    assert sum(rx[e]["stale"] + rx[e]["bad_crc"] for e in rx) == h["frames_replayed"] == h["frames_rejected"]
+    assert AT <= hal_faults(s)["FRAME_FLOOD"] <= AT + 10
+    assert s["faults"] == [] and s["gait"]["trotting"]
+
+
+def ticks(trial_dir):
+    from hyqtools import hyq_log
+    ev, _, _ = hyq_log.iter_events(str(Path(trial_dir) / "trial.lcmlog"))
+    return [d for ch, d in ev if ch == "HYQ_TICK"]
+
+
 def test_bus_faults_are_reproducible(tmp_path):
     a = run(tmp_path, "corrupt:0.05", "dup:0.1")[1]
     b = run(tmp_path, "corrupt:0.05", "dup:0.1")[1]
@@ -132,3 +161,29 @@ def test_hyq_sim_bad_input_is_one_line_and_exit_2(args, needle):
 ])
 def test_can_backend_bad_input_is_one_line_and_exit_2(tmp_path, hal, needle):
     one_line_exit_2([str(CTRL), "--hal=" + hal, "--out=%s" % tmp_path, "--no-plots", "--quiet"], "hyq_ctrl", needle)
+
+
+def test_rejections_are_counted_by_cause_at_both_ends_without_saturating(tmp_path):
+    """Every received frame by outcome, at the controller and at the nodes;
+    the nodes' counts arrive over the bus (heartbeats, the final report at
+    SHUTDOWN) and equal what the nodes counted themselves, well beyond the
+    255 a saturating byte would allow."""
+    out = tmp_path / "f"
+    stats = tmp_path / "stats.json"
+    args = [str(CTRL), "--hal=vbus:stats=%s" % stats, "--mode=target", "--duration=10", "--seed=2", "--out=%s" % out,
+            "--no-plots", "--quiet", "--fault=dup:0.3", "--fault=corrupt:0.01"]
+    p = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "summary.json").read_text())["hal_health"]
+    st = json.loads(stats.read_text())
+    rx = s["received"]
+    assert set(rx) == {"controller", "nodes"}
+    causes = ("unknown_id", "bad_length", "bad_crc", "stale", "repeated", "wrong_sequence", "counter_errors", "bad_mac")
+    for end in ("controller", "nodes"):
+        assert set(causes) | {"accepted", "lost"} == set(rx[end]), end
+        assert rx[end]["repeated"] > 255 and rx[end]["bad_crc"] > 0, (end, rx[end])   # dup copies, bit flips
+    assert {k: v for k, v in st["nodes"].items() if k != "rejected"} == rx["nodes"]    # reported == counted
+    assert st["nodes"] == st["nodes_local"]
+    assert {k: st[k] for k in rx["controller"]} == rx["controller"]
+    assert s["frames_rejected"] == sum(rx[e][c] for e in rx for c in causes)
+    assert s["frames_rejected"] == s["frames_corrupted"] + s["frames_duplicated"]     # each injected fault, once

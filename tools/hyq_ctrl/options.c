@@ -121,6 +121,12 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { "lcm-url", CLI_STRING, &o->lcm_url, 0, 0, NULL,
           "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0", NULL, NULL, 0,
           "off" },
+        { "realtime", CLI_FLAG, &o->realtime, 0, 0, NULL,
+          "pace the ticks at the control rate of the wall clock, whatever the backend (the trial is the same)", NULL,
+          "realtime", 0, NULL },
+        { "bus-auth", CLI_STRING, &o->world.bus_auth_keyfile, 0, 0, NULL,
+          "authenticate every bus frame (CAN FD, AES-CMAC) with the 128-bit key in KEYFILE; ./hyq_sim needs the same",
+          NULL, NULL, 0, "off" },
     };
     const size_t n = sizeof(rows) / sizeof(rows[0]);
     _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");
@@ -242,6 +248,11 @@ void ctrl_options_json(json_out_t *j, const ctrl_options_t *o, int summary_only)
     if (!summary_only)
         ctrl_options_realism_json(j, o);
     cli_echo_json(j, o->table + o->realism_end, o->n_table - o->realism_end, summary_only);
+    if (summary_only)
+        return;
+    json_bool(j, "bus_auth", o->world.bus_auth_keyfile != NULL); /* the key file's name at most, never the key */
+    if (o->world.bus_auth_keyfile)
+        json_string(j, "bus_auth_keyfile", o->world.bus_auth_keyfile);
 }
 
 void ctrl_options_realism_json(json_out_t *j, const ctrl_options_t *o)

@@ -55,9 +55,20 @@ void summary_hal_health(json_out_t *j, const hal_health_t *hh, double dt)
         { "ticks_degraded", hh->ticks_degraded },       { "ticks_silent", hh->ticks_silent },
         { "frames_corrupted", hh->frames_corrupted },   { "frames_dropped", hh->frames_dropped },
         { "frames_duplicated", hh->frames_duplicated }, { "busoff_ticks", hh->busoff_ticks },
+        { "frames_replayed", hh->frames_replayed },
     };
     for (size_t i = 0; i < sizeof(counters) / sizeof(counters[0]); i++)
         json_int(j, counters[i].key, (long long)counters[i].v);
+    if (hh->n_rx > 0) { /* every received frame by outcome, at both ends of the bus */
+        json_begin_object(j, "received");
+        for (int end = 0; end < 2; end++) {
+            json_begin_object(j, end == 0 ? "controller" : "nodes");
+            for (int i = 0; i < hh->n_rx; i++)
+                json_int(j, hh->rx[i].name, (long long)(end == 0 ? hh->rx[i].ctrl : hh->rx[i].nodes));
+            json_end_object(j);
+        }
+        json_end_object(j);
+    }
     json_end_object(j);
 }
 
@@ -129,12 +140,17 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_number(j, "tick_time_mean_us", t->ticks ? t->step_sum_us / (double)t->ticks : NAN);
     json_number(j, "tick_time_max_us", t->step_max_us);
     json_int(j, "deadline_overruns", (long long)t->overruns);
+    if (t->opt->realtime) { /* --realtime: ticks the backend could not deliver in time */
+        json_int(j, "realtime_late_ticks", (long long)t->pacer.late);
+        json_number(j, "realtime_max_late_s", t->pacer.max_late_s);
+    }
     json_bool(j, "fell", m->fell);
     json_number(j, "fall_time_s", m->fall_time_s);
     json_bool(j, "interrupted", program_stop_signal() != 0);
     if (t->hal_error)
         json_string(j, "hal_error", strerror(-t->hal_error));
     summary_controller_faults(j, &t->ctrl.safety, dt);
+    hal_finish(&t->hal); /* the world stops; over the bus the nodes send their final counts */
     hal_health_t hh;
     if (hal_health(&t->hal, &hh) == 0)
         summary_hal_health(j, &hh, dt);

@@ -23,7 +23,7 @@ static int parse_faults(sim_options_t *o, char *err, size_t errlen)
         hal_fault_spec_t fs;
         if (hal_fault_parse(o->fault_args.items[i], &fs, err, errlen) != 0)
             return -1;
-        if (fs.kind == HAL_FAULT_BUSOFF || can_ff_add(&o->ff, &fs, HYQ_TICK_S) != 0) {
+        if (fs.kind == HAL_FAULT_BUSOFF || fs.kind == HAL_FAULT_REPLAY || can_ff_add(&o->ff, &fs, HYQ_TICK_S) != 0) {
             snprintf(err, errlen, "--fault=%.60s: not a simulator-side fault (corrupt, drop, dup, kill-sim; "
                                   "the others go to hyq_ctrl)", o->fault_args.items[i]);
             return -1;
@@ -57,6 +57,9 @@ int sim_options_parse(sim_options_t *o, int argc, char **argv)
           NULL, 0, NULL },
         { "stats", CLI_STRING, &o->stats_path, 0, 0, NULL, "write the bus and timing statistics as JSON here", NULL,
           NULL, 0, "none" },
+        { "bus-auth", CLI_STRING, &o->world.bus_auth_keyfile, 0, 0, NULL,
+          "authenticate every bus frame (CAN FD, AES-CMAC) with the 128-bit key in KEYFILE, as the controller does",
+          NULL, NULL, 0, "off" },
         { "quiet", CLI_FLAG, &o->quiet, 0, 0, NULL, "no report on stderr", NULL, NULL, 0, NULL },
         { "fault", CLI_LIST, &o->fault_args, 0, 0, NULL,
           "corrupt:PROB, drop:PROB, dup:PROB (outgoing frames) or kill-sim:AT, repeatable", NULL, NULL, 0, NULL },
