@@ -77,6 +77,8 @@ def test_capture_loss_is_not_a_bus_error(base_run, tmp_path):
     assert "capture loss" in p.stdout and "not bus errors" in p.stdout
     assert r["capture"]["capture_lost"] == 300 and r["capture"]["candump_dropcount"] == 300
     assert r["candump"]["errors_sequence"] > 0 and r["candump"]["errors_corrupt"] == 0
+    # the frames between the gap and the next SYNC: their tick named by that SYNC, not corrupt
+    assert r["candump"]["after_capture_gap"] > 0
 
 
 def test_frames_the_controller_missed_too_are_bus_errors(base_run, tmp_path):

@@ -234,6 +234,8 @@ class Inspector:
         self.forms = collections.Counter()          # plain / secured frames of DBC messages
         self.formats = collections.Counter()        # classic / fd / fd_brs, every frame
         self.error_frames = 0
+        self.pending = []                           # CRC not matched near the clock: wait for the next SYNC
+        self.after_gap = collections.Counter()      # ... and matched from it: frames after a capture gap
         self.mode = "secured" if key else None      # plain or secured: the first DBC frame decides
         self.t0 = self.t1 = None
         self.bus_s = 0.0                            # bus time of the frames, exact stuffing
@@ -284,7 +286,10 @@ class Inspector:
         tick = next((k for k in fr.candidates(payload, self.tick)
                      if e2e_crc(payload, self.ids[arb_id], k) == payload[0]), None)
         if tick is None:
-            self.err["crc_errors"][name] += 1
+            # No tick near the bus's clock matches: a corrupt frame, or the capture
+            # lost the SYNCs before it (candump's socket overflowed). The next SYNC
+            # names the tick in full and decides (_resolve_pending).
+            self.pending.append((name, arb_id, payload))
             return
         if self.key and frame_mac(self.key, arb_id, payload, tick, self.mac_len) != data[m.length:m.length +
                                                                                           self.mac_len]:
@@ -323,6 +328,7 @@ class Inspector:
             if self.syncs_seen and not 0 < ahead <= MAX_TICK_GAP:
                 return False
             self.syncs_seen += 1
+            self._resolve_pending(tick)
         elif name == "ARM":
             return True                             # the controller's tick when it sent it
         elif ahead > TICK_MASK // 2:
@@ -331,6 +337,16 @@ class Inspector:
         self.tick_first = tick if self.tick_first is None else self.tick_first
         self.tick_last = tick
         return True
+
+    def _resolve_pending(self, sync_tick):
+        """Frames held since the clock was lost: those whose CRC matches a tick
+        up to this SYNC's belong to ticks whose SYNC the capture missed
+        (capture loss); the others are corrupt."""
+        for name, arb_id, payload in self.pending:
+            ok = any(e2e_crc(payload, self.ids[arb_id], k) == payload[0]
+                     for k in self.fresh[arb_id].candidates(payload, sync_tick))
+            (self.after_gap if ok else self.err["crc_errors"])[name] += 1
+        self.pending = []
 
     def _sequence(self, name, fr, payload, tick):
         if fr.tick_counter:
@@ -358,6 +374,7 @@ class Inspector:
             row.update({k: c[m.name] for k, c in self.err.items()})
             msgs.append(row)
         tot = {k: sum(c.values()) for k, c in self.err.items()}
+        tot["crc_errors"] += len(self.pending)      # no SYNC came after them to name their tick
         errors = sum(tot.values()) + sum(self.unknown.values()) + self.error_frames
         missing = sum(self.missing.values())
         ticks = (self.tick_last - self.tick_first + 1) & TICK_MASK if self.tick_first is not None else 0
@@ -388,6 +405,7 @@ class Inspector:
         r["errors_corrupt"] = (tot["crc_errors"] + tot["bad_mac"] + tot["bad_length"] + tot["wrong_format"]
                                + tot["decode_errors"] + sum(self.unknown.values()))
         r["errors_sequence"] = r["counter_gaps"] + tot["repeated"]
+        r["after_capture_gap"] = sum(self.after_gap.values())
         return r
 
 
