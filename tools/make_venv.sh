@@ -75,8 +75,9 @@ fi
 rm -f "$VENV/.ok"
 n=$(grep -cE '^[A-Za-z0-9]' "$LOCK")
 t0=$(date +%s)
-# ~95 MB of wheels the first time (numpy, scipy, matplotlib, dask, ...); from the cache ~25 s.
-say "installing $n Python packages into $VENV (pinned in $LOCK; ~95 MB download, about 1-2 min)"
+# ~345 MB of wheels the first time (numpy, scipy, matplotlib, dask, ~95 MB; rerun-sdk with its
+# viewer and pyarrow, ~250 MB); from the cache ~25 s.
+say "installing $n Python packages into $VENV (pinned in $LOCK; ~345 MB download, about 1-3 min)"
 progress() {  # pip's own lines into the log; one line of ours every 10 s
     local line last=$t0 now got=0 what=""
     while IFS= read -r line; do

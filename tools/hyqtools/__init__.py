@@ -11,6 +11,10 @@ a main(argv=None) returning its exit status).  Modules:
   sweep_report  figures of a sweep campaign
   fault_table   one trial per fault kind, the table of docs/faults.md
   can_inspect   decode and check CAN traffic against hal/can/hyq.dbc
+  hyq_rerun     a trial in the Rerun viewer: .rrd recordings, the live stream of hyq_ctrl --rerun
+  hyq_mcap      a trial as an MCAP file for Foxglove
+  render_trial  a trial (or several side by side) as a video, headless
+  hyq_model     the robot as the viewers draw it (visual URDF, forward kinematics)
   hil_check     checks of a hardware-in-the-loop run (make hil)
   hyq_progress  the progress line the tools print on a terminal
   paths         where the repository's files are

@@ -15,6 +15,8 @@ tick_t.t -- are the trial's simulated time, not the wall clock.
 Usage:
   python -m hyqtools.hyq_log LOG --info          what is in the log (LOG = file or trial dir)
   python -m hyqtools.hyq_log LOG --csv OUT.csv   every tick as a CSV row, with a header
+  python -m hyqtools.hyq_log LOG --rrd OUT.rrd   a Rerun recording (hyqtools.hyq_rerun)
+  python -m hyqtools.hyq_log LOG --mcap OUT.mcap an MCAP file for Foxglove (hyqtools.hyq_mcap)
 Exit status: 0 ok, 2 bad input (missing file, not a HyQ log, bad option).
 """
 import argparse
@@ -207,6 +209,48 @@ def _decode_json(hyq, data, channel):
         raise LogError("%s json does not parse: %s" % (channel, e))
 
 
+def decode_trial_json(data, channel=CH_TRIAL):
+    """The json of one encoded hyq.trial_t (HYQ_TRIAL / HYQ_SUMMARY) as a dict."""
+    try:
+        return _decode_json(lcm_types(), data, channel)
+    except (ValueError, struct.error) as e:
+        raise LogError("%s event does not decode: %s" % (channel, e))
+
+
+def decode_ticks(payloads):
+    """Encoded hyq.tick_t events -> {field: array} (native byte order); undecodable ones are
+    dropped. One np.frombuffer over all of them."""
+    fp = lcm_types().tick_t._get_packed_fingerprint()
+    dt = tick_dtype()
+    good = [d[len(fp):] for d in payloads if len(d) == len(fp) + dt.itemsize and d[:len(fp)] == fp]
+    raw = np.frombuffer(b"".join(good), dtype=dt)
+    return {name: raw[name].astype(raw[name].dtype.newbyteorder("=")) for name in dt.names}
+
+
+class EventStream:
+    """Incremental framing of an LCM event stream (hyq_ctrl --rerun pipes the trial log in as it
+    is written): feed() bytes as they come, get the complete (channel, data) events back."""
+
+    def __init__(self):
+        self.buf = b""
+
+    def feed(self, data):
+        self.buf += data
+        out, pos, n = [], 0, len(self.buf)
+        while n - pos >= _HDR.size:
+            magic, _num, _ts, clen, dlen = _HDR.unpack_from(self.buf, pos)
+            if magic != _SYNC or clen > 4096:
+                raise LogError("the event stream is not an LCM event log (bad sync word)")
+            stop = pos + _HDR.size + clen + dlen
+            if stop > n:
+                break
+            c0 = pos + _HDR.size
+            out.append((self.buf[c0:c0 + clen].decode("utf-8", "replace"), self.buf[c0 + clen:stop]))
+            pos = stop
+        self.buf = self.buf[pos:]
+        return out
+
+
 def read_log(path, progress=None):
     """Load an LCM trial log. Raises LogError if it is missing or not a HyQ log."""
     hyq = lcm_types()
@@ -231,7 +275,7 @@ def read_log(path, progress=None):
             if channel == CH_TICK:
                 if len(data) != tick_len or data[:len(fp)] != fp:
                     raise ValueError("tick size/fingerprint")
-                chunks.append(data[len(fp):])
+                chunks.append(data)
             elif channel == CH_TRIAL:
                 out.options = _decode_json(hyq, data, channel)
             elif channel == CH_SUMMARY:
@@ -242,11 +286,8 @@ def read_log(path, progress=None):
     out.bad_events += resyncs
     if n_events == 0 or not (out.channels.get(CH_TICK) or out.options or out.summary):
         raise LogError("%s is not a HyQ trial log (no HYQ_TRIAL/HYQ_TICK/HYQ_SUMMARY event)" % path)
-    raw = np.frombuffer(b"".join(chunks), dtype=dt)
-    out.n_ticks = len(raw)
-    for name in dt.names:
-        col = raw[name]
-        out.ticks[name] = col.astype(col.dtype.newbyteorder("="))
+    out.ticks = decode_ticks(chunks)
+    out.n_ticks = len(out.ticks["t"])
     out.check_continuity()
     return out
 
@@ -408,9 +449,12 @@ def main(argv=None):
     ap.add_argument("log", help="trial log (.lcmlog) or a trial dir holding trial.lcmlog")
     ap.add_argument("--csv", metavar="OUT", help="write the ticks to OUT as CSV with a header row")
     ap.add_argument("--info", action="store_true", help="print what the log holds")
+    ap.add_argument("--rrd", metavar="OUT", help="write a Rerun recording of the trial to OUT (.rrd)")
+    ap.add_argument("--mcap", metavar="OUT", help="write an MCAP file of the trial for Foxglove to OUT")
+    ap.add_argument("--urdf", help="robot model for --rrd/--mcap (default sim_bridge/model/hyq.urdf)")
     args = ap.parse_args(argv)
-    if not args.csv and not args.info:
-        ap.error("nothing to do: give --info and/or --csv OUT")
+    if not (args.csv or args.info or args.rrd or args.mcap):
+        ap.error("nothing to do: give --info, --csv OUT, --rrd OUT and/or --mcap OUT")
     try:
         log = load_trial(args.log, progress=_progress_cb(sys.stderr.isatty()))
     except LogError as e:
@@ -428,6 +472,22 @@ def main(argv=None):
             return 2
         if args.info:
             print("csv:       %s (%d rows x %d columns)" % (args.csv, log.n_ticks, n))
+    for out, module, func in ((args.rrd, "hyq_rerun", "write_rrd"), (args.mcap, "hyq_mcap", "write_mcap")):
+        if out and _export(log, out, module, func, args.urdf) != 0:
+            return 2
+    return 0
+
+
+def _export(log, out, module, func, urdf):
+    """--rrd / --mcap: the viewers' writers (imported only when asked: they pull in rerun-sdk, mcap)."""
+    mod = importlib.import_module("hyqtools." + module)
+    from hyqtools import hyq_model as model
+    try:
+        n = getattr(mod, func)(log, out, urdf or model.DEFAULT_URDF)
+    except (model.ModelError, OSError) as e:
+        sys.stderr.write("hyq_log: error: %s\n" % e)
+        return 2
+    print("%s: %d ticks" % (out, n))
     return 0
 
 

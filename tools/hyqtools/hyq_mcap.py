@@ -1,0 +1,238 @@
+#!/usr/bin/env python3
+"""A HyQ trial as an MCAP file for Foxglove (and any MCAP reader), in well-known schemas.
+
+Topics (log time = simulated time of the tick, from 0):
+  /robot_description  std_msgs/msg/String (ros2msg, CDR)   the visual URDF (hyqtools.hyq_model); the
+                      3D panel loads it by itself and draws each link in the frame of its name
+  /tf                 foxglove.FrameTransforms  per tick: world -> base_link (the trunk pose:
+                      ground truth or estimate, see /hyq/tick.trunk.source) and every joint
+  /tf_static          foxglove.FrameTransforms  once: the fixed joints
+  /joint_states       foxglove.JointStates      per tick: measured position, speed, torque
+  /grf                foxglove.SceneUpdate      per tick: vertical GRF arrows at the feet (1 m/kN)
+  /events             foxglove.Log              phase changes, delay on/off, faults, safe mode
+  /hyq/tick           JSON (jsonschema)         every scalar of the tick: phase, stance flags
+                      (used/PSE/RSE), GRF, NRMSE, delay, fault, desired and measured joints
+Also an attachment hyq_visual.urdf and metadata records hyq_options and hyq_summary.
+
+Usage: python -m hyqtools.hyq_mcap LOG --mcap OUT.mcap   (also: python -m hyqtools.hyq_log LOG --mcap OUT.mcap)
+Exit status: 0 ok, 2 bad input.
+"""
+import argparse
+import json
+import struct
+import sys
+
+import numpy as np
+
+from hyqtools import hyq_log, hyq_model
+
+GRF_ARROW_M_PER_N = 1e-3
+PROFILE = ""       # no ROS profile: the file mixes protobuf, JSON and one ros2msg schema
+TOPICS = ("/robot_description", "/tf", "/tf_static", "/joint_states", "/grf", "/events", "/hyq/tick")
+LEG_RGBA = {"LF": (0.90, 0.47, 0.12), "RF": (0.16, 0.55, 0.86), "LH": (0.47, 0.70, 0.24), "RH": (0.78, 0.24, 0.63)}
+ARROW_UP = (0.0, -np.sqrt(0.5), 0.0, np.sqrt(0.5))   # rotates an arrow's +x onto +z (x, y, z, w)
+
+
+def ros2_string_cdr(text):
+    """std_msgs/msg/String in CDR (little endian): 4-byte header, uint32 length with NUL, bytes."""
+    b = text.encode("utf-8") + b"\0"
+    return b"\x00\x01\x00\x00" + struct.pack("<I", len(b)) + b
+
+
+def tick_schema():
+    """JSON schema of /hyq/tick (generated from the fields written below)."""
+    num = {"type": "number"}
+    per_leg = {"type": "object", "properties": {l: num for l in hyq_model.LEGS}}
+    per_joint = {"type": "object", "properties": {j: num for j in hyq_model.LOG_JOINTS}}
+    return {"title": "hyq.tick", "type": "object", "properties": {
+        "t": num, "tick": {"type": "integer"}, "phase": {"type": "integer"}, "phase_name": {"type": "string"},
+        "delay_active": {"type": "integer"}, "fault": {"type": "integer"}, "fault_name": {"type": "string"},
+        "safe_mode": {"type": "integer"}, "net_drives": {"type": "integer"}, "nrmse": num, "nrmse_avg": num,
+        "stance": {"type": "object", "properties": {k: per_leg for k, _ in STANCE}},
+        "grf": per_leg, "q": per_joint, "q_des": per_joint, "q_target": per_joint,
+        "trunk": {"type": "object", "properties": {"source": {"type": "string"},
+                                                   **{k: num for k in ("x", "y", "z", "roll", "pitch", "yaw")}}}}}
+
+
+STANCE = (("used", "stance"), ("pse", "stance_pse"), ("rse", "stance_rse"))
+
+
+class _Channels:
+    def __init__(self, writer):
+        from mcap_protobuf.schema import register_schema
+        from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+        from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+        from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+        from foxglove_schemas_protobuf.Log_pb2 import Log
+        self.w = writer
+        pb = {"/tf": FrameTransforms, "/tf_static": FrameTransforms, "/joint_states": JointStates,
+              "/grf": SceneUpdate, "/events": Log}
+        schemas = {}
+        self.ids = {}
+        for topic, cls in pb.items():
+            if cls not in schemas:
+                schemas[cls] = register_schema(writer, cls)
+            self.ids[topic] = writer.register_channel(topic, "protobuf", schemas[cls])
+        s = writer.register_schema("std_msgs/msg/String", "ros2msg", b"string data")
+        self.ids["/robot_description"] = writer.register_channel("/robot_description", "cdr", s)
+        s = writer.register_schema("hyq.tick", "jsonschema", json.dumps(tick_schema()).encode())
+        self.ids["/hyq/tick"] = writer.register_channel("/hyq/tick", "json", s)
+        self.seq = {topic: 0 for topic in self.ids}
+
+    def write(self, topic, data, ns):
+        self.w.add_message(self.ids[topic], log_time=ns, data=data, publish_time=ns, sequence=self.seq[topic])
+        self.seq[topic] += 1
+
+
+def _ts(msg_ts, ns):
+    msg_ts.seconds, msg_ts.nanos = int(ns // 1_000_000_000), int(ns % 1_000_000_000)
+
+
+def _transform(tf, ns, parent, child, p, q):
+    _ts(tf.timestamp, ns)
+    tf.parent_frame_id, tf.child_frame_id = parent, child
+    tf.translation.x, tf.translation.y, tf.translation.z = (float(v) for v in p)
+    tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = (float(v) for v in q)
+
+
+def write_mcap(log, out, urdf=hyq_model.DEFAULT_URDF):
+    """Convert a TrialLog into OUT.mcap. Raises ModelError (URDF) or OSError (OUT)."""
+    from mcap.writer import Writer, CompressionType
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+    from foxglove_schemas_protobuf.Log_pb2 import Log
+
+    model = hyq_model.Model(urdf)
+    urdf_text = hyq_model.visual_urdf(urdf)
+    faults = hyq_model.fault_names()
+    source = hyq_model.trunk_pose_source(log)
+    tk = log.ticks
+    n = log.n_ticks
+    ns = np.round(tk["t"].astype(np.float64) * 1e9).astype(np.int64) if n else np.zeros(0, np.int64)
+    q = tk["q"].astype(np.float64)
+    pos, rpy = tk["trunk_pos"].astype(np.float64), tk["trunk_rpy"].astype(np.float64)
+    base_q = hyq_model.quat_xyzw(hyq_model.rpy_matrix(rpy)) if n else np.zeros((0, 4))
+    local = model.local_transforms(q) if n else {}
+    moving = [model.joints[model.log_joint_urdf[lj]] for lj in hyq_model.LOG_JOINTS]
+    fixed = [j for j in model.order if j.type == "fixed"]
+    moving_tf = {j.name: (local[j.name][:, :3, 3], hyq_model.quat_xyzw(local[j.name][:, :3, :3])) for j in moving} if n else {}
+    feet = np.stack([model.link_poses(q, pos, rpy)[hyq_model.foot_link(l)][:, :3, 3]
+                     for l in hyq_model.LEGS], axis=1) if n else None
+
+    with open(out, "wb") as f:
+        w = Writer(f, compression=CompressionType.ZSTD)
+        w.start(profile=PROFILE, library="hyq hyqtools.hyq_mcap")
+        ch = _Channels(w)
+        t0 = int(ns[0]) if n else 0
+        ch.write("/robot_description", ros2_string_cdr(urdf_text), t0)
+        st = FrameTransforms()
+        for j in fixed:
+            T = hyq_model.homogeneous(hyq_model.rpy_matrix(j.rpy[None]), j.xyz[None])
+            _transform(st.transforms.add(), t0, j.parent, j.child, T[0, :3, 3], hyq_model.quat_xyzw(T[:, :3, :3])[0])
+        ch.write("/tf_static", st.SerializeToString(), t0)
+        w.add_attachment(t0, t0, "hyq_visual.urdf", "application/xml", urdf_text.encode())
+        w.add_metadata("hyq_options", {k: json.dumps(v) for k, v in (log.options or {}).items()})
+        if log.summary:
+            w.add_metadata("hyq_summary", {k: json.dumps(v) for k, v in log.summary.items()})
+        prev = None
+        for k in range(n):
+            t = int(ns[k])
+            tf = FrameTransforms()
+            _transform(tf.transforms.add(), t, hyq_model.WORLD_FRAME, model.root, pos[k], base_q[k])
+            for j in moving:
+                p, qq = moving_tf[j.name]
+                _transform(tf.transforms.add(), t, j.parent, j.child, p[k], qq[k])
+            ch.write("/tf", tf.SerializeToString(), t)
+            js = JointStates()
+            _ts(js.timestamp, t)
+            for i, j in enumerate(moving):
+                e = js.joints.add()
+                e.name, e.position = j.name, float(q[k, i])
+                e.velocity, e.effort = float(tk["qd"][k, i]), float(tk["tau"][k, i])
+            ch.write("/joint_states", js.SerializeToString(), t)
+            ch.write("/grf", _grf_scene(SceneUpdate, t, feet[k], tk["grf"][k], tk["stance"][k]), t)
+            cur = (int(tk["phase"][k]), int(tk["delay_active"][k]), int(tk["fault"][k]), int(tk["safe_mode"][k]))
+            if cur != prev:
+                for text, level in _event_texts(prev, cur, faults):
+                    m = Log(level=level, message=text, name="hyq")
+                    _ts(m.timestamp, t)
+                    ch.write("/events", m.SerializeToString(), t)
+                prev = cur
+            ch.write("/hyq/tick", json.dumps(_tick_json(tk, k, faults, source), separators=(",", ":")).encode(), t)
+        w.finish()
+    return n
+
+
+def _grf_scene(SceneUpdate, t, feet, grf, stance):
+    su = SceneUpdate()
+    e = su.entities.add()
+    _ts(e.timestamp, t)
+    e.frame_id, e.id = hyq_model.WORLD_FRAME, "grf"
+    for leg, p, g, s in zip(hyq_model.LEGS, feet, grf, stance):
+        a = e.arrows.add()
+        a.pose.position.x, a.pose.position.y, a.pose.position.z = (float(v) for v in p)
+        a.pose.orientation.x, a.pose.orientation.y, a.pose.orientation.z, a.pose.orientation.w = ARROW_UP
+        a.shaft_length = max(float(g), 0.0) * GRF_ARROW_M_PER_N
+        a.shaft_diameter, a.head_length, a.head_diameter = 0.02, 0.04, 0.05
+        r, gg, b = LEG_RGBA[leg]
+        shade = 0.5 if s else 1.0
+        a.color.r, a.color.g, a.color.b, a.color.a = r * shade, gg * shade, b * shade, 1.0
+    return su.SerializeToString()
+
+
+def _event_texts(prev, cur, faults):
+    """Log lines for what changed between two (phase, delay, fault, safe_mode) tuples."""
+    INFO, WARNING = 2, 3          # foxglove.Log.Level
+    out = []
+    p = prev or (None, 0, 0, 0)
+    if cur[0] != p[0]:
+        out.append(("phase %s" % (hyq_log.PHASES[cur[0]] if 0 <= cur[0] < 3 else cur[0]), INFO))
+    if cur[1] != p[1]:
+        out.append(("delay %s" % ("on" if cur[1] else "off"), WARNING if cur[1] else INFO))
+    if cur[2] != p[2]:
+        out.append(("fault %s" % faults.get(cur[2], cur[2]), WARNING if cur[2] else INFO))
+    if cur[3] != p[3]:
+        out.append(("safe mode %s" % ("on" if cur[3] else "off"), WARNING if cur[3] else INFO))
+    return out
+
+
+def _tick_json(tk, k, faults, source):
+    legs, joints = hyq_model.LEGS, hyq_model.LOG_JOINTS
+    ph = int(tk["phase"][k])
+    pos, rpy = tk["trunk_pos"][k], tk["trunk_rpy"][k]
+    return {
+        "t": float(tk["t"][k]), "tick": int(tk["tick"][k]), "phase": ph,
+        "phase_name": hyq_log.PHASES[ph] if 0 <= ph < 3 else str(ph),
+        "delay_active": int(tk["delay_active"][k]), "fault": int(tk["fault"][k]),
+        "fault_name": faults.get(int(tk["fault"][k]), "UNKNOWN"), "safe_mode": int(tk["safe_mode"][k]),
+        "net_drives": int(tk["net_drives"][k]), "nrmse": float(tk["nrmse"][k]), "nrmse_avg": float(tk["nrmse_avg"][k]),
+        "stance": {label: dict(zip(legs, tk[f][k].tolist())) for label, f in STANCE},
+        "grf": dict(zip(legs, tk["grf"][k].tolist())),
+        "q": dict(zip(joints, tk["q"][k].tolist())), "q_des": dict(zip(joints, tk["q_des"][k].tolist())),
+        "q_target": dict(zip(joints, tk["q_target"][k].tolist())),
+        "trunk": {"source": source, "x": float(pos[0]), "y": float(pos[1]), "z": float(pos[2]),
+                  "roll": float(rpy[0]), "pitch": float(rpy[1]), "yaw": float(rpy[2])},
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_mcap", description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="Exit status: 0 ok, 2 bad input.")
+    ap.add_argument("log", help="trial log (.lcmlog) or a trial dir")
+    ap.add_argument("--mcap", metavar="OUT", required=True, help="write an MCAP file")
+    ap.add_argument("--urdf", default=str(hyq_model.DEFAULT_URDF), help="robot model (default %(default)s)")
+    args = ap.parse_args(argv)
+    try:
+        log = hyq_log.load_trial(args.log)
+        n = write_mcap(log, args.mcap, args.urdf)
+    except (hyq_log.LogError, hyq_model.ModelError, OSError) as e:
+        sys.stderr.write("hyq_mcap: error: %s\n" % e)
+        return 2
+    print("hyq_mcap: %s: %d ticks -> %s" % (log.path, n, args.mcap))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
