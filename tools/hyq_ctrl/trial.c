@@ -92,6 +92,9 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
     json_init(&j, t->json, sizeof(t->json));
     json_begin_object(&j, NULL);
     ctrl_options_json(&j, o, 0);
+    /* what trunk_pos/trunk_rpy of the ticks are (the viewers label the pose with it) */
+    double gt_pos[3], gt_rpy[3];
+    json_string(&j, "trunk_pose", hal_ground_truth(&t->hal, gt_pos, gt_rpy) == 0 ? "ground_truth" : "estimate");
     json_end_object(&j);
     trial_log_json(t->log, "HYQ_TRIAL", 0, t->json);
     if (o->lcm_url) {
