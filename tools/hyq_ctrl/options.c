@@ -127,6 +127,9 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { "bus-auth", CLI_STRING, &o->world.bus_auth_keyfile, 0, 0, NULL,
           "authenticate every bus frame (CAN FD, AES-CMAC) with the 128-bit key in KEYFILE; ./hyq_sim needs the same",
           NULL, NULL, 0, "off" },
+        { "rerun", CLI_STRING, &o->rerun_addr, 0, 0, NULL,
+          "also stream the trial live to the Rerun viewer at HOST:PORT, e.g. 127.0.0.1:9876 (docs/tools.md)", NULL,
+          NULL, 0, "off" },
     };
     const size_t n = sizeof(rows) / sizeof(rows[0]);
     _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");

@@ -25,7 +25,7 @@ typedef struct {
     hal_fault_spec_t faults[HAL_FAULT_MAX];
     int n_faults;
     /* the program's own */
-    const char *hal_spec, *out_dir, *lcm_url;
+    const char *hal_spec, *out_dir, *lcm_url, *rerun_addr;
     int quiet, no_plots, realtime;
     cli_list_t fault_args;
     double duration_s;                 /* the trial's length */

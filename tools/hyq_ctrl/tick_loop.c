@@ -53,6 +53,8 @@ static int tick_once(trial_t *t, uint64_t tick)
     trial_log_tick(t->log, (int64_t)llround(time_s * 1e6), &rec);
     if (t->tele)
         lcm_telemetry_tick(t->tele, &rec);
+    if (t->rerun)
+        trial_log_tick(rerun_sidecar_log(t->rerun), (int64_t)llround(time_s * 1e6), &rec);
     const int net_ran = c->mode == CTRL_MODE_TRIAL && tick >= c->schedule.warmup_ticks;
     const int fell = metrics_tick(&t->metrics, time_s, tel, net_ran, sensors.grf, pos, rpy);
     if ((rc = hal_write_command(&t->hal, &cmd)) != 0)

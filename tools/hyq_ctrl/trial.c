@@ -76,6 +76,23 @@ static int open_hal(trial_t *t, const ctrl_options_t *o)
     return 0;
 }
 
+/* --rerun=ADDR: the trial log's events, as they are written, to a Python
+ * sidecar that forwards them to the Rerun viewer at ADDR (rerun_sidecar.h). */
+static int open_rerun(trial_t *t, const char *addr)
+{
+    char python[PATH_MAX], connect[PATH_MAX], err[512];
+    program_path(python, sizeof(python), ".venv/bin/python");
+    snprintf(connect, sizeof(connect), "--connect=%s", addr);
+    char *const argv[] = { python, "-m", "hyqtools.hyq_rerun", connect, "-", NULL };
+    if (!(t->rerun = rerun_sidecar_start(argv, err, sizeof(err)))) {
+        if (err[0]) /* else the sidecar said why, in one line */
+            fprintf(stderr, "hyq_ctrl: --rerun: %s\n", err);
+        return 2;
+    }
+    trial_log_json(rerun_sidecar_log(t->rerun), "HYQ_TRIAL", 0, t->json);
+    return 0;
+}
+
 /* The trial log, opened with the options record (HYQ_TRIAL), and the same
  * events live on LCM with --lcm-url. */
 static int open_outputs(trial_t *t, const ctrl_options_t *o)
@@ -106,6 +123,8 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
                             "of messages/s): live receivers such as lcm-logger and lcm-spy may drop some; add "
                             "--realtime for a %d Hz stream\n", (int)HYQ_TICK_HZ);
     }
+    if (o->rerun_addr && open_rerun(t, o->rerun_addr) != 0)
+        return 2;
     return 0;
 }
 
@@ -131,8 +150,14 @@ void trial_close(trial_t *t)
         trial_log_close(t->log);
     if (t->tele)
         lcm_telemetry_close(t->tele);
+    if (t->rerun) {
+        const int st = rerun_sidecar_finish(t->rerun);
+        if (st != 0)
+            fprintf(stderr, "hyq_ctrl: --rerun: the viewer sidecar exited with status %d\n", st);
+    }
     if (t->hal.ops)
         hal_close(&t->hal);
     t->log = NULL;
     t->tele = NULL;
+    t->rerun = NULL;
 }

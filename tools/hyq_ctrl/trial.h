@@ -3,7 +3,8 @@
  * and reports, in that order.
  *
  *   trial_open    the controller, the HAL (with --fault decorators), the output
- *                 directory, the trial log with its options record, live LCM
+ *                 directory, the trial log with its options record, live LCM,
+ *                 the Rerun sidecar
  *                 (trial.c)
  *   trial_run     the tick loop (tick_loop.c)
  *   trial_report  summary.json and the log's HYQ_SUMMARY, the closing line,
@@ -19,6 +20,7 @@
 #include "lcm_telemetry.h"
 #include "options.h"
 #include "pacer.h"
+#include "rerun_sidecar.h"
 #include "trial_log.h"
 #include "trial_metrics.h"
 
@@ -28,6 +30,7 @@ typedef struct {
     hal_t hal;
     trial_log_t *log;
     lcm_telemetry_t *tele;            /* NULL without --lcm-url */
+    rerun_sidecar_t *rerun;           /* NULL without --rerun */
     trial_metrics_t metrics;
     /* what the tick loop did */
     uint64_t ticks;                   /* ticks run */

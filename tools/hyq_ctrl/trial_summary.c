@@ -198,6 +198,8 @@ int trial_report(trial_t *t)
     trial_log_json(t->log, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), t->json);
     if (t->tele)
         lcm_telemetry_json(t->tele, "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), t->json);
+    if (t->rerun)
+        trial_log_json(rerun_sidecar_log(t->rerun), "HYQ_SUMMARY", (int64_t)llround(sim_s * 1e6), t->json);
     trial_close(t);
     char path[PATH_MAX + 32];
     snprintf(path, sizeof(path), "%s/summary.json", o->out_dir);
