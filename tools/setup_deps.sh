@@ -7,10 +7,13 @@
 #
 # Groups: sim  the build of ./hyq_ctrl, ./hyq_sim, ./hyq_elm (make sim; libssl-dev: OpenSSL's
 #              libcrypto, the AES-CMAC of --bus-auth)
-#         test the tools of make test beyond the build: valgrind, clang (sanitizers, libFuzzer), ip
+#         test the tools of make test beyond the build: valgrind, clang (sanitizers, libFuzzer), ip,
+#              ffmpeg (hyqtools.render_trial's mp4, ffprobe in the tests), strace (the viewers' no-network test)
 #         arm  the Cortex-M4F cross toolchain and emulator (make firmware-arm, test-c)
 #         hil  QEMU, busybox, can-utils, cpio for the vcan VM (make hil, tools/vcan_vm.sh)
-# make test needs all four.  As a plain user a missing package of the asked
+#         screenshots  Xvfb and software Vulkan, to run the Rerun viewer without a display or GPU
+#              (docs/tools.md's screenshots; not for make test, not in the one command for root)
+# make test needs the first four.  As a plain user a missing package of the asked
 # groups stops with ONE command, for root, that installs everything missing of
 # all groups, so no second one is needed later.  Exit status: 0 all there,
 # 1 missing (not root) or apt failed, 2 bad argument.
@@ -20,9 +23,10 @@ declare -A GROUP=(
     [sim]="gcc g++ make libc6-dev binutils pkg-config python3 python3-venv
            libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev
            libssl-dev"
-    [test]="valgrind clang-14 libclang-rt-14-dev iproute2"
+    [test]="valgrind clang-14 libclang-rt-14-dev iproute2 ffmpeg strace"
     [arm]="gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
     [hil]="qemu-system-x86 busybox-static can-utils cpio"
+    [screenshots]="xvfb xauth mesa-vulkan-drivers"
 )
 ALL_GROUPS="sim test arm hil"
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -43,8 +47,8 @@ want=()
 for a in "$@"; do
     case "$a" in
         --list) for g in $ALL_GROUPS; do echo ${GROUP[$g]}; done | tr '\n' ' '; echo; exit 0 ;;
-        -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-        *) [ -n "${GROUP[$a]:-}" ] || { echo "setup_deps: unknown group '$a' (known: $ALL_GROUPS)" >&2; exit 2; }
+        -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        *) [ -n "${GROUP[$a]:-}" ] || { echo "setup_deps: unknown group '$a' (known: $ALL_GROUPS screenshots)" >&2; exit 2; }
            want+=("$a") ;;
     esac
 done

@@ -307,6 +307,14 @@ def load_summary(trial_dir):
     return s
 
 
+def require_whole(log):
+    """The viewers' converters refuse a cut-short log unless told (--allow-truncated)."""
+    if log.truncated:
+        raise LogError("%s is truncated (the file ends inside an event after %d ticks); "
+                       "--allow-truncated converts what is there" % (log.path, log.n_ticks))
+    return log
+
+
 def load_trial(path, progress=None):
     """A trial dir (or a log file): the log, with summary.json preferred over HYQ_SUMMARY."""
     log = read_log(path, progress=progress)
@@ -452,6 +460,7 @@ def main(argv=None):
     ap.add_argument("--rrd", metavar="OUT", help="write a Rerun recording of the trial to OUT (.rrd)")
     ap.add_argument("--mcap", metavar="OUT", help="write an MCAP file of the trial for Foxglove to OUT")
     ap.add_argument("--urdf", help="robot model for --rrd/--mcap (default sim_bridge/model/hyq.urdf)")
+    ap.add_argument("--allow-truncated", action="store_true", help="--rrd/--mcap: convert a cut-short log up to its last event")
     args = ap.parse_args(argv)
     if not (args.csv or args.info or args.rrd or args.mcap):
         ap.error("nothing to do: give --info, --csv OUT, --rrd OUT and/or --mcap OUT")
@@ -460,6 +469,12 @@ def main(argv=None):
     except LogError as e:
         sys.stderr.write("hyq_log: error: %s\n" % e)
         return 2
+    if (args.rrd or args.mcap) and not args.allow_truncated:
+        try:
+            require_whole(log)
+        except LogError as e:
+            sys.stderr.write("hyq_log: error: %s\n" % e)
+            return 2
     if args.info:
         print(info_text(log))
     elif log.truncated or not log.complete or log.missing_ticks or log.ticks_out_of_order:

@@ -223,9 +223,12 @@ def main(argv=None):
     ap.add_argument("log", help="trial log (.lcmlog) or a trial dir")
     ap.add_argument("--mcap", metavar="OUT", required=True, help="write an MCAP file")
     ap.add_argument("--urdf", default=str(hyq_model.DEFAULT_URDF), help="robot model (default %(default)s)")
+    ap.add_argument("--allow-truncated", action="store_true", help="convert a cut-short log up to its last event")
     args = ap.parse_args(argv)
     try:
         log = hyq_log.load_trial(args.log)
+        if not args.allow_truncated:
+            hyq_log.require_whole(log)
         n = write_mcap(log, args.mcap, args.urdf)
     except (hyq_log.LogError, hyq_model.ModelError, OSError) as e:
         sys.stderr.write("hyq_mcap: error: %s\n" % e)

@@ -334,6 +334,7 @@ def main(argv=None):
     ap.add_argument("--viewer", action="store_true", help="start the Rerun viewer (on LOG if it is an .rrd)")
     ap.add_argument("--port", type=int, help="with --viewer: port of its gRPC server (default 9876)")
     ap.add_argument("--urdf", default=str(hyq_model.DEFAULT_URDF), help="robot model (default %(default)s)")
+    ap.add_argument("--allow-truncated", action="store_true", help="convert a cut-short log up to its last event")
     args = ap.parse_args(argv)
     try:
         if args.viewer:
@@ -347,6 +348,8 @@ def main(argv=None):
         if not args.log or not args.rrd:
             ap.error("give LOG --rrd OUT, --connect ADDR, or --viewer")
         log = hyq_log.load_trial(args.log)
+        if not args.allow_truncated:
+            hyq_log.require_whole(log)
         n = write_rrd(log, args.rrd, args.urdf)
         print("hyq_rerun: %s: %d ticks -> %s" % (log.path, n, args.rrd))
         return 0

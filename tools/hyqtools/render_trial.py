@@ -230,11 +230,15 @@ def main(argv=None):
     ap.add_argument("--fps", type=float, default=25.0, help="frames per second of the video (default 25)")
     ap.add_argument("--size", type=_size, default=(640, 480), help="size of one panel, WxH (default 640x480)")
     ap.add_argument("--urdf", default=str(hyq_model.DEFAULT_URDF), help="robot model (default %(default)s)")
+    ap.add_argument("--allow-truncated", action="store_true", help="convert a cut-short log up to its last event")
     args = ap.parse_args(argv)
     if args.slow <= 0 or args.fps <= 0:
         ap.error("--slow and --fps must be positive")
     try:
         logs = [hyq_log.load_trial(d) for d in args.trials]
+        if not args.allow_truncated:
+            for log in logs:
+                hyq_log.require_whole(log)
         for log in logs:
             if log.n_ticks == 0:
                 raise RenderError("%s has no ticks" % log.path)
