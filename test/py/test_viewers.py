@@ -114,8 +114,7 @@ def test_live_stream_from_hyq_ctrl_reaches_the_viewer(tmp_path):
         port = s.getsockname()[1]
     got = tmp_path / "live.rrd"
     env = dict(os.environ, **hyq_rerun.offline_env())
-    exe = Path(PY).parent / "rerun"
-    server = subprocess.Popen([str(exe), "--save", str(got), "--port", str(port), "--bind", "127.0.0.1"],
+    server = subprocess.Popen([hyq_rerun.viewer_exe(), "--save", str(got), "--port", str(port), "--bind", "127.0.0.1"],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         for _ in range(100):
@@ -195,6 +194,8 @@ def test_mcap_is_valid_and_holds_every_tick(trial, tmp_path):
         assert [t["stance"]["pse"]["RH"] for t in tick] == log["stance_pse"][:, 3].tolist()
         assert {t["trunk"]["source"] for t in tick} == {"ground truth"}
         assert [a.name for a in r.iter_attachments()] == ["hyq_visual.urdf"]
+    p = tool("hyq_mcap", path, "--preview", tmp_path / "p.png", "--at", 2.6)
+    assert p.returncode == 0 and (tmp_path / "p.png").stat().st_size > 10000, p.stderr
 
 
 def _foot_in_trunk(tf, static, leg):
@@ -274,7 +275,7 @@ def test_rerun_analytics_are_off_in_what_the_tools_start():
     env = dict(os.environ, **hyq_rerun.offline_env())
     conf = json.loads((Path(env["XDG_CONFIG_HOME"]) / "rerun" / "analytics.json").read_text())
     assert conf["analytics_enabled"] is False
-    p = subprocess.run([str(Path(PY).parent / "rerun"), "analytics", "config"], env=env, capture_output=True,
+    p = subprocess.run([hyq_rerun.viewer_exe(), "analytics", "config"], env=env, capture_output=True,
                        text=True, timeout=60)
     assert p.returncode == 0 and json.loads(p.stdout)["analytics_enabled"] is False, p.stdout + p.stderr
 

@@ -315,6 +315,23 @@ def require_whole(log):
     return log
 
 
+def window(log, t_from=None, t_to=None):
+    """The log with only the ticks in [t_from, t_to] s (None: open end)."""
+    if t_from is None and t_to is None:
+        return log
+    t = log.ticks["t"] if log.n_ticks else np.zeros(0)
+    m = np.ones(len(t), dtype=bool)
+    if t_from is not None:
+        m &= t >= t_from - 1e-9
+    if t_to is not None:
+        m &= t <= t_to + 1e-9
+    if not m.any():
+        raise LogError("no tick of %s in %s..%s s" % (log.path, t_from, t_to))
+    log.ticks = {k: v[m] for k, v in log.ticks.items()}
+    log.n_ticks = int(m.sum())
+    return log
+
+
 def load_trial(path, progress=None):
     """A trial dir (or a log file): the log, with summary.json preferred over HYQ_SUMMARY."""
     log = read_log(path, progress=progress)
@@ -461,6 +478,8 @@ def main(argv=None):
     ap.add_argument("--mcap", metavar="OUT", help="write an MCAP file of the trial for Foxglove to OUT")
     ap.add_argument("--urdf", help="robot model for --rrd/--mcap (default sim_bridge/model/hyq.urdf)")
     ap.add_argument("--allow-truncated", action="store_true", help="--rrd/--mcap: convert a cut-short log up to its last event")
+    ap.add_argument("--from", dest="t_from", type=float, help="--rrd/--mcap: only ticks from this simulated time [s]")
+    ap.add_argument("--to", dest="t_to", type=float, help="--rrd/--mcap: only ticks up to this time [s]")
     args = ap.parse_args(argv)
     if not (args.csv or args.info or args.rrd or args.mcap):
         ap.error("nothing to do: give --info, --csv OUT, --rrd OUT and/or --mcap OUT")
@@ -487,6 +506,12 @@ def main(argv=None):
             return 2
         if args.info:
             print("csv:       %s (%d rows x %d columns)" % (args.csv, log.n_ticks, n))
+    if args.rrd or args.mcap:
+        try:
+            log = window(log, args.t_from, args.t_to)
+        except LogError as e:
+            sys.stderr.write("hyq_log: error: %s\n" % e)
+            return 2
     for out, module, func in ((args.rrd, "hyq_rerun", "write_rrd"), (args.mcap, "hyq_mcap", "write_mcap")):
         if out and _export(log, out, module, func, args.urdf) != 0:
             return 2

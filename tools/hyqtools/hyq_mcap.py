@@ -15,12 +15,17 @@ Topics (log time = simulated time of the tick, from 0):
 Also an attachment hyq_visual.urdf and metadata records hyq_options and hyq_summary.
 
 Usage: python -m hyqtools.hyq_mcap LOG --mcap OUT.mcap   (also: python -m hyqtools.hyq_log LOG --mcap OUT.mcap)
+       python -m hyqtools.hyq_mcap FILE.mcap --preview OUT.png [--at S]
+                                          what a viewer gets from the file, read back with the mcap
+                                          library: the robot composed from /tf + /tf_static, the
+                                          /grf arrows, the topics and schemas (no Foxglove needed)
 Exit status: 0 ok, 2 bad input.
 """
 import argparse
 import json
 import struct
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -216,15 +221,113 @@ def _tick_json(tk, k, faults, source):
     }
 
 
+def read_frames(path, at=None):
+    """(summary, {child: (parent, 4x4)}, arrows, t) from an MCAP at the /tf message nearest `at` s."""
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+    with open(path, "rb") as f:
+        r = make_reader(f, decoder_factories=[DecoderFactory()], validate_crcs=True)
+        summary = r.get_summary()
+        if summary is None or not any(c.topic == "/tf" for c in summary.channels.values()):
+            raise hyq_model.ModelError("%s has no /tf channel (not written by hyqtools.hyq_mcap?)" % path)
+        st = summary.statistics
+        t = st.message_start_time if at is None else int(round(at * 1e9))
+        t = min(max(t, st.message_start_time), st.message_end_time)
+        frames = {}
+        for _, _, _, m in r.iter_decoded_messages(topics=["/tf_static"]):
+            frames.update(_frames_of(m))
+        tf = arrows = None
+        for _, _, msg, m in r.iter_decoded_messages(topics=["/tf", "/grf"], starting_at=t):
+            if msg.channel_id == next(c.id for c in summary.channels.values() if c.topic == "/tf"):
+                tf = tf or (m, msg.log_time)
+            elif arrows is None:
+                arrows = [a for e in m.entities for a in e.arrows]
+            if tf and arrows is not None:
+                break
+    frames.update(_frames_of(tf[0]))
+    return summary, frames, arrows or [], tf[1] / 1e9
+
+
+def _frames_of(msg):
+    out = {}
+    for tr in msg.transforms:
+        q = np.array([tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w])
+        x, y, z, w = q / np.linalg.norm(q)
+        M = np.eye(4)
+        M[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+        M[:3, 3] = (tr.translation.x, tr.translation.y, tr.translation.z)
+        out[tr.child_frame_id] = (tr.parent_frame_id, M)
+    return out
+
+
+def world_pose(frames, frame):
+    M = np.eye(4)
+    while frame != hyq_model.WORLD_FRAME:
+        if frame not in frames:
+            raise hyq_model.ModelError("frame %s is not connected to %s" % (frame, hyq_model.WORLD_FRAME))
+        parent, A = frames[frame]
+        M, frame = A @ M, parent
+    return M
+
+
+def preview(path, out, at=None):
+    """PNG: the robot as the MCAP's transforms place it, its GRF arrows, its topic table."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    summary, frames, arrows, t = read_frames(path, at)
+    fig = plt.figure(figsize=(10, 5), dpi=100)
+    ax = fig.add_axes([0.0, 0.0, 0.55, 0.95], projection="3d")
+    pos = {c: world_pose(frames, c)[:3, 3] for c in frames}
+    for child, (parent, _) in frames.items():
+        if parent in pos:
+            seg = np.array([pos[parent], pos[child]])
+            ax.plot(*seg.T, color="#e6781e" if "leg" in child or "foot" in child else "#59636e", lw=2.5)
+    for a in arrows:
+        p = a.pose.position
+        ax.plot([p.x, p.x], [p.y, p.y], [p.z, p.z + a.shaft_length], color=(a.color.r, a.color.g, a.color.b), lw=2)
+    c = pos.get("trunk", np.zeros(3))
+    ax.set_xlim(c[0] - 0.7, c[0] + 0.7)
+    ax.set_ylim(c[1] - 0.45, c[1] + 0.45)
+    ax.set_zlim(0, 0.8)
+    ax.set_box_aspect((1.4, 0.9, 0.8))
+    ax.view_init(elev=12, azim=-70)
+    ax.locator_params(nbins=4)
+    ax.set_title("frames of /tf + /tf_static at t = %.3f s, arrows of /grf" % t, fontsize=9)
+    counts = summary.statistics.channel_message_counts
+    rows = ["%-20s %-26s %6d" % (ch.topic, summary.schemas[ch.schema_id].name, counts.get(ch.id, 0))
+            for ch in sorted(summary.channels.values(), key=lambda c: c.topic)]
+    fig.text(0.56, 0.9, "%s\nread back with the mcap library (CRCs checked)\n\n%-20s %-26s %6s\n%s"
+             % (Path(path).name, "topic", "schema", "msgs", "\n".join(rows)), va="top", family="monospace", fontsize=8)
+    fig.savefig(out)
+    plt.close(fig)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_mcap", description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
-    ap.add_argument("log", help="trial log (.lcmlog) or a trial dir")
-    ap.add_argument("--mcap", metavar="OUT", required=True, help="write an MCAP file")
+    ap.add_argument("log", help="trial log (.lcmlog) or a trial dir; with --preview an .mcap file")
+    ap.add_argument("--mcap", metavar="OUT", help="write an MCAP file")
+    ap.add_argument("--preview", metavar="PNG", help="draw what the MCAP file LOG holds into PNG")
+    ap.add_argument("--at", type=float, help="with --preview: simulated time [s] (default: the start)")
     ap.add_argument("--urdf", default=str(hyq_model.DEFAULT_URDF), help="robot model (default %(default)s)")
     ap.add_argument("--allow-truncated", action="store_true", help="convert a cut-short log up to its last event")
     args = ap.parse_args(argv)
+    if bool(args.mcap) == bool(args.preview):
+        ap.error("give one of --mcap OUT or --preview PNG")
+    if args.preview:
+        try:
+            preview(args.log, args.preview, args.at)
+        except (hyq_model.ModelError, OSError, ValueError, KeyError) as e:
+            sys.stderr.write("hyq_mcap: error: %s: %s\n" % (args.log, e))
+            return 2
+        except Exception as e:   # noqa: BLE001 - the mcap reader's own errors (bad magic, CRC)
+            sys.stderr.write("hyq_mcap: error: %s is not a readable MCAP file: %s\n" % (args.log, e))
+            return 2
+        return 0
     try:
         log = hyq_log.load_trial(args.log)
         if not args.allow_truncated:

@@ -38,6 +38,7 @@ APP_ID = "hyq"
 DEFAULT_ADDR = "127.0.0.1:9876"
 RERUN_HOME = BUILD_DIR / "rerun"
 GRF_ARROW_M_PER_N = 1e-3
+CAMERA_OFFSET = (1.1, -1.7, 0.7)   # 3D view eye relative to the robot [m]: front left, above
 STANCE_SETS = (("used", "stance"), ("pse", "stance_pse"), ("rse", "stance_rse"))
 LEG_COLORS = {"LF": (230, 120, 30), "RF": (40, 140, 220), "LH": (120, 180, 60), "RH": (200, 60, 160)}
 
@@ -76,17 +77,23 @@ class TrialRecording:
         self.faults = hyq_model.fault_names()
         self.last = {}            # entity -> last state, so state changes are logged once
 
-    def blueprint(self, pose_source):
+    def blueprint(self, pose_source, look_at=(0.0, 0.0, 0.6)):
+        """Layout: the robot (camera from the front left, on the trunk at look_at, following it),
+        stance and trial states, NRMSE, GRF and the joints of each leg."""
         import rerun.blueprint as rrb
+        target = np.asarray(look_at, dtype=float) - [0, 0, 0.25]
         series = [rrb.TimeSeriesView(origin="/joints/%s" % leg, name="%s joints: measured vs desired [rad]" % leg)
                   for leg in hyq_model.LEGS]
         return rrb.Blueprint(rrb.Horizontal(
             rrb.Vertical(
                 rrb.Spatial3DView(origin="/world", name="HyQ (trunk pose: %s)" % pose_source,
+                                  eye_controls=rrb.EyeControls3D(
+                                      kind=rrb.components.Eye3DKind.Orbital, position=target + CAMERA_OFFSET,
+                                      look_target=target, eye_up=[0, 0, 1], tracking_entity="/world/robot/hyq"),
                                   overrides={"/world/robot/hyq/collision_geometries": rrb.EntityBehavior(visible=False)}),
                 rrb.StateTimelineView(origin="/stance", name="stance flags (used / PSE / RSE)"),
                 rrb.StateTimelineView(origin="/trial", name="phase, delay, faults"),
-                row_shares=[3, 1.2, 1]),
+                row_shares=[4, 1.3, 1]),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="/network", name="network NRMSE"),
                 rrb.TimeSeriesView(origin="/grf", name="vertical GRF [N]"),
@@ -111,8 +118,6 @@ class TrialRecording:
         self.rec.log("about", rr.TextDocument(
             "# HyQ trial\nTrunk pose: **%s**.\n\nOptions:\n```\n%s\n```" % (pose_source, json.dumps(options or {}, indent=1)),
             media_type="text/markdown"), static=True)
-        self.rec.log("world/ground", rr.Boxes3D(centers=[[0, 0, -0.005]], half_sizes=[[2.0, 1.0, 0.005]],
-                                                colors=[[90, 90, 90, 120]]), static=True)
 
     def _index(self, t, tick):
         rr = self.rr
@@ -221,7 +226,8 @@ def write_rrd(log, out, urdf=hyq_model.DEFAULT_URDF, chunk=5000):
     source = hyq_model.trunk_pose_source(log)
     with open(out, "wb"):
         pass                      # fail here, with an OSError, if OUT cannot be written
-    rec.save(str(out), default_blueprint=writer.blueprint(source))
+    look_at = log.ticks["trunk_pos"][0] if log.n_ticks else (0.0, 0.0, 0.6)
+    rec.save(str(out), default_blueprint=writer.blueprint(source, look_at))
     writer.static(log.options, source)
     for a in range(0, log.n_ticks, chunk):
         writer.ticks({k: v[a:a + chunk] for k, v in log.ticks.items()})
@@ -311,14 +317,20 @@ def _flush_ticks(writer, payloads):
     return len(ticks["t"])
 
 
+def viewer_exe():
+    """The viewer binary shipped in the rerun-sdk wheel (not the `rerun` wrapper script, which
+    forks it: a signal to the wrapper would leave the viewer running)."""
+    try:
+        import rerun_cli
+    except ImportError:
+        raise hyq_model.ModelError("the rerun viewer is not installed (make venv)")
+    return str(Path(rerun_cli.__file__).parent / "rerun")
+
+
 def run_viewer(path=None, port=None):
     """Start the Rerun viewer (analytics off, listening on 127.0.0.1 only)."""
-    import shutil
     import subprocess
-    exe = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
-    if not exe:
-        raise hyq_model.ModelError("the rerun viewer is not installed (make venv)")
-    cmd = [exe, "--bind", "127.0.0.1"] + (["--port", str(port)] if port else []) + ([str(path)] if path else [])
+    cmd = [viewer_exe(), "--bind", "127.0.0.1"] + (["--port", str(port)] if port else []) + ([str(path)] if path else [])
     return subprocess.call(cmd, env=dict(os.environ, **offline_env()))
 
 

@@ -159,7 +159,8 @@ def render(logs, out, t_from=None, t_to=None, fps=25.0, slow=1.0, size=(640, 480
     for i, log in enumerate(logs):
         ax = fig.add_axes([i / len(logs), 0.0, 1.0 / len(logs), 1.0], projection="3d")
         panels.append(Panel(log, model, box, ax, _title(log)))
-    fig.text(0.995, 0.005, "%g fps, %s" % (fps, "real time" if slow == 1 else "%gx slower" % slow),
+    fig.text(0.995, 0.005, "foot filled = stance flag used, line = vertical GRF (1 m/kN)   |   %g fps, %s"
+             % (fps, "real time" if slow == 1 else "%gx slower" % slow),
              ha="right", va="bottom", fontsize=8, color="#666666")
     index = [np.clip(np.searchsorted(l.t, times - 0.5 / hyq_log.TICK_HZ), 0, l.n_ticks - 1) for l in logs]
     sink = _Sink(out, kind, w, h, fps)
