@@ -31,10 +31,8 @@ import numpy as np
 
 from hyqtools import hyq_log, hyq_model
 
-GRF_ARROW_M_PER_N = 1e-3
 PROFILE = ""       # no ROS profile: the file mixes protobuf, JSON and one ros2msg schema
 TOPICS = ("/robot_description", "/tf", "/tf_static", "/joint_states", "/grf", "/events", "/hyq/tick")
-LEG_RGBA = {"LF": (0.90, 0.47, 0.12), "RF": (0.16, 0.55, 0.86), "LH": (0.47, 0.70, 0.24), "RH": (0.78, 0.24, 0.63)}
 ARROW_UP = (0.0, -np.sqrt(0.5), 0.0, np.sqrt(0.5))   # rotates an arrow's +x onto +z (x, y, z, w)
 
 
@@ -59,7 +57,7 @@ def tick_schema():
                                                    **{k: num for k in ("x", "y", "z", "roll", "pitch", "yaw")}}}}}
 
 
-STANCE = (("used", "stance"), ("pse", "stance_pse"), ("rse", "stance_rse"))
+STANCE = hyq_model.STANCE_SETS
 
 
 class _Channels:
@@ -178,28 +176,17 @@ def _grf_scene(SceneUpdate, t, feet, grf, stance):
         a = e.arrows.add()
         a.pose.position.x, a.pose.position.y, a.pose.position.z = (float(v) for v in p)
         a.pose.orientation.x, a.pose.orientation.y, a.pose.orientation.z, a.pose.orientation.w = ARROW_UP
-        a.shaft_length = max(float(g), 0.0) * GRF_ARROW_M_PER_N
+        a.shaft_length = max(float(g), 0.0) * hyq_model.GRF_M_PER_N
         a.shaft_diameter, a.head_length, a.head_diameter = 0.02, 0.04, 0.05
-        r, gg, b = LEG_RGBA[leg]
+        r, gg, b = (c / 255.0 for c in hyq_model.LEG_RGB[leg])
         shade = 0.5 if s else 1.0
         a.color.r, a.color.g, a.color.b, a.color.a = r * shade, gg * shade, b * shade, 1.0
     return su.SerializeToString()
 
 
 def _event_texts(prev, cur, faults):
-    """Log lines for what changed between two (phase, delay, fault, safe_mode) tuples."""
-    INFO, WARNING = 2, 3          # foxglove.Log.Level
-    out = []
-    p = prev or (None, 0, 0, 0)
-    if cur[0] != p[0]:
-        out.append(("phase %s" % (hyq_log.PHASES[cur[0]] if 0 <= cur[0] < 3 else cur[0]), INFO))
-    if cur[1] != p[1]:
-        out.append(("delay %s" % ("on" if cur[1] else "off"), WARNING if cur[1] else INFO))
-    if cur[2] != p[2]:
-        out.append(("fault %s" % faults.get(cur[2], cur[2]), WARNING if cur[2] else INFO))
-    if cur[3] != p[3]:
-        out.append(("safe mode %s" % ("on" if cur[3] else "off"), WARNING if cur[3] else INFO))
-    return out
+    """foxglove.Log lines (text, level) for what changed: INFO 2, WARNING 3."""
+    return [(text, 3 if warn else 2) for text, warn in hyq_model.state_events(prev, cur, faults)]
 
 
 def _tick_json(tk, k, faults, source):

@@ -25,20 +25,22 @@ from pathlib import Path
 
 import numpy as np
 
+from hyqtools.hyq_log import JOINT_NAMES as LOG_JOINTS, LEGS, PHASES   # tick_t joint order, phase names
 from hyqtools.paths import FIRMWARE_DIR, REPO_ROOT
 
 DEFAULT_URDF = REPO_ROOT / "sim_bridge" / "model" / "hyq.urdf"
 SIM_SOURCE = REPO_ROOT / "sim_bridge" / "hyq_sim.cpp"
 FAULT_CODES_H = FIRMWARE_DIR / "fault_codes.h"
 
-LEGS = ("LF", "RF", "LH", "RH")
-JOINTS = ("HAA", "HFE", "KFE")
-LOG_JOINTS = tuple("%s_%s" % (l, j) for l in LEGS for j in JOINTS)   # tick_t joint order
 WORLD_FRAME = "world"
 
 # Drawing only (the simulator gives the hip and thigh no geometry): radius of the cylinder drawn
 # from a hip or thigh link origin to its child joint.
 LINK_DRAW_RADIUS = 0.03
+# Shared by the viewers (hyq_rerun, hyq_mcap, render_trial): how GRF and legs are drawn.
+GRF_M_PER_N = 1e-3                      # a vertical GRF arrow is 1 m long per kN
+LEG_RGB = {"LF": (230, 120, 30), "RF": (40, 140, 220), "LH": (120, 180, 60), "RH": (200, 60, 160)}
+STANCE_SETS = (("used", "stance"), ("pse", "stance_pse"), ("rse", "stance_rse"))   # label, tick field
 COLORS = {"trunk": "0.45 0.50 0.56 1", "hipassembly": "0.20 0.22 0.25 1",
           "upperleg": "0.93 0.55 0.15 1", "lowerleg": "0.85 0.85 0.85 1", "foot": "0.05 0.05 0.05 1"}
 
@@ -222,6 +224,22 @@ def fault_names(header=FAULT_CODES_H):
     """{code: NAME} from the one registry, firmware/fault_codes.h."""
     text = Path(header).read_text()
     return {int(m.group(2)): m.group(1) for m in re.finditer(r"X\((\w+),\s*(\d+),", text)}
+
+
+def state_events(prev, cur, faults):
+    """[(text, is_warning)] for what changed between two (phase, delay_active, fault, safe_mode)
+    tuples of consecutive ticks (prev None: the first tick)."""
+    p = prev or (None, 0, 0, 0)
+    out = []
+    if cur[0] != p[0]:
+        out.append(("phase %s" % (PHASES[cur[0]] if 0 <= cur[0] < len(PHASES) else cur[0]), False))
+    if cur[1] != p[1]:
+        out.append(("delay %s" % ("on" if cur[1] else "off"), bool(cur[1])))
+    if cur[2] != p[2]:
+        out.append(("fault %s" % faults.get(cur[2], cur[2]), bool(cur[2])))
+    if cur[3] != p[3]:
+        out.append(("safe mode %s" % ("on" if cur[3] else "off"), bool(cur[3])))
+    return out
 
 
 # ----------------------------------------------------------------- the visual URDF

@@ -37,10 +37,7 @@ from hyqtools.paths import BUILD_DIR
 APP_ID = "hyq"
 DEFAULT_ADDR = "127.0.0.1:9876"
 RERUN_HOME = BUILD_DIR / "rerun"
-GRF_ARROW_M_PER_N = 1e-3
 CAMERA_OFFSET = (1.1, -1.7, 0.7)   # 3D view eye relative to the robot [m]: front left, above
-STANCE_SETS = (("used", "stance"), ("pse", "stance_pse"), ("rse", "stance_rse"))
-LEG_COLORS = {"LF": (230, 120, 30), "RF": (40, 140, 220), "LH": (120, 180, 60), "RH": (200, 60, 160)}
 
 
 # ----------------------------------------------------------------- no phoning home
@@ -162,8 +159,8 @@ class TrialRecording:
         feet = np.stack([poses[hyq_model.foot_link(l)][:, :3, 3] for l in hyq_model.LEGS], axis=1)
         grf = ticks["grf"].astype(np.float64)
         vec = np.zeros((n, 4, 3))
-        vec[:, :, 2] = np.maximum(grf, 0.0) * GRF_ARROW_M_PER_N
-        base = np.array([LEG_COLORS[l] for l in hyq_model.LEGS], dtype=np.uint8)
+        vec[:, :, 2] = np.maximum(grf, 0.0) * hyq_model.GRF_M_PER_N
+        base = np.array([hyq_model.LEG_RGB[l] for l in hyq_model.LEGS], dtype=np.uint8)
         colors = np.where(ticks["stance"][:, :, None] > 0, base[None] // 2, base[None])
         rec.send_columns("world/grf", indexes=idx, columns=rr.Arrows3D.columns(
             origins=feet.reshape(-1, 3), vectors=vec.reshape(-1, 3),
@@ -186,31 +183,32 @@ class TrialRecording:
             rec.send_columns("trunk/%s/%s" % (self.pose_source, axis), indexes=idx,
                              columns=rr.Scalars.columns(scalars=rpy[:, k]))
         # states and markers
-        for label, field in STANCE_SETS:
+        for label, field in hyq_model.STANCE_SETS:
             for k, leg in enumerate(hyq_model.LEGS):
                 self._states("stance/%s/%s" % (label, leg), ticks[field][:, k], tick, t,
                              lambda v: "stance" if v else "swing")
-        ph = self._states("trial/phase", ticks["phase"], tick, t, lambda v: hyq_log.PHASES[v] if 0 <= v < 3 else str(v))
-        dl = self._states("trial/delay", ticks["delay_active"], tick, t, lambda v: "delay ON" if v else "no delay")
-        ft = self._states("trial/fault", ticks["fault"], tick, t, lambda v: self.faults.get(int(v), "fault %d" % v))
-        sm = self._states("trial/safe_mode", ticks["safe_mode"], tick, t, lambda v: "SAFE MODE" if v else "normal")
+        for entity, field, label in (
+                ("trial/phase", "phase", lambda v: hyq_log.PHASES[v] if 0 <= v < 3 else str(v)),
+                ("trial/delay", "delay_active", lambda v: "delay ON" if v else "no delay"),
+                ("trial/fault", "fault", lambda v: self.faults.get(int(v), "fault %d" % v)),
+                ("trial/safe_mode", "safe_mode", lambda v: "SAFE MODE" if v else "normal")):
+            self._states(entity, ticks[field], tick, t, label)
+        # text markers: the same events as the MCAP's /events
+        state = np.stack([ticks[f].astype(np.int64) for f in ("phase", "delay_active", "fault", "safe_mode")], axis=1)
+        prev = self.last.get("events")
+        change = np.ones(n, dtype=bool)
+        change[1:] = np.any(state[1:] != state[:-1], axis=1)
+        if prev is not None:
+            change[0] = tuple(state[0]) != prev
         events = []
-        for k in np.flatnonzero(ph | dl | ft | sm):
-            parts = []
-            if ph[k]:
-                parts.append("phase %s" % hyq_log.PHASES[ticks["phase"][k]] if 0 <= ticks["phase"][k] < 3 else "phase ?")
-            if dl[k]:
-                parts.append("delay %s" % ("on" if ticks["delay_active"][k] else "off"))
-            if ft[k]:
-                parts.append("fault %s" % self.faults.get(int(ticks["fault"][k]), ticks["fault"][k]))
-            if sm[k]:
-                parts.append("safe mode %s" % ("on" if ticks["safe_mode"][k] else "off"))
-            events.append((k, ", ".join(parts)))
+        for k in np.flatnonzero(change):
+            before = tuple(state[k - 1]) if k else prev
+            events += [(k, text, warn) for text, warn in hyq_model.state_events(before, tuple(state[k]), self.faults)]
+        self.last["events"] = tuple(state[-1])
         if events:
             ks = np.array([e[0] for e in events])
-            level = ["WARN" if ("fault" in e[1] or "safe" in e[1] or "delay on" in e[1]) else "INFO" for e in events]
             rec.send_columns("events", indexes=self._index(t[ks], tick[ks]), columns=rr.TextLog.columns(
-                text=[e[1] for e in events], level=level))
+                text=[e[1] for e in events], level=["WARN" if e[2] else "INFO" for e in events]))
 
     def summary(self, summary):
         if summary is not None:

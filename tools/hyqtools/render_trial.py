@@ -23,8 +23,8 @@ import numpy as np
 
 from hyqtools import hyq_log, hyq_model
 
-GRF_M_PER_N = 1e-3
-LEG_COLORS = {"LF": "#e6781e", "RF": "#288cdc", "LH": "#78b43c", "RH": "#c83ca0"}
+GRF_M_PER_N = hyq_model.GRF_M_PER_N
+LEG_COLORS = {leg: "#%02x%02x%02x" % rgb for leg, rgb in hyq_model.LEG_RGB.items()}
 PHASE_COLORS = {0: "#555555", 1: "#1f6fb4", 2: "#2a8a3a"}
 LEG_CHAIN = ("hipassembly", "upperleg", "lowerleg", "foot")     # link origins along a leg
 
