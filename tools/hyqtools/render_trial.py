@@ -70,7 +70,7 @@ class Panel:
         self.grf = {l: ax.plot([], [], [], color=LEG_COLORS[l], lw=2.0, alpha=0.6)[0] for l in hyq_model.LEGS}
         self.ground = []
         self.text = ax.text2D(0.02, 0.93, "", transform=ax.transAxes, va="top", ha="left", family="monospace", fontsize=9)
-        self.flags = ax.text2D(0.02, 0.02, "", transform=ax.transAxes, va="bottom", ha="left", family="monospace", fontsize=9)
+        self.flags = ax.text2D(0.02, 0.06, "", transform=ax.transAxes, va="bottom", ha="left", family="monospace", fontsize=9)
         ax.text2D(0.5, 0.995, self.title, transform=ax.transAxes, va="top", ha="center", fontsize=10)
 
     def draw(self, k):
@@ -161,7 +161,7 @@ def render(logs, out, t_from=None, t_to=None, fps=25.0, slow=1.0, size=(640, 480
         panels.append(Panel(log, model, box, ax, _title(log)))
     fig.text(0.995, 0.005, "foot filled = stance flag used, line = vertical GRF (1 m/kN)   |   %g fps, %s"
              % (fps, "real time" if slow == 1 else "%gx slower" % slow),
-             ha="right", va="bottom", fontsize=8, color="#666666")
+             ha="right", va="bottom", fontsize=7, color="#666666")
     index = [np.clip(np.searchsorted(l.t, times - 0.5 / hyq_log.TICK_HZ), 0, l.n_ticks - 1) for l in logs]
     sink = _Sink(out, kind, w, h, fps)
     try:
