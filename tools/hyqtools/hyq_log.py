@@ -469,6 +469,7 @@ def _progress_cb(enabled):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_log", description=__doc__.split("\n")[0],
+                                 usage="%(prog)s LOG [--info] [--csv OUT] [--rrd OUT] [--mcap OUT] [options]",
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("log", help="trial log (.lcmlog) or a trial dir holding trial.lcmlog")

@@ -294,6 +294,7 @@ def preview(path, out, at=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_mcap", description=__doc__.split("\n")[0],
+                                 usage="%(prog)s LOG --mcap OUT | FILE.mcap --preview PNG [options]",
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("log", help="trial log (.lcmlog) or a trial dir; with --preview an .mcap file")

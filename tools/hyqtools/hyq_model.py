@@ -326,6 +326,7 @@ def visual_urdf(urdf_path=DEFAULT_URDF, sim_source=SIM_SOURCE):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_model", description=__doc__.split("\n")[0],
+                                 usage="%(prog)s --visual-urdf OUT [--urdf URDF]",
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("--visual-urdf", metavar="OUT", required=True, help="write the generated visual URDF to OUT")
     ap.add_argument("--urdf", default=str(DEFAULT_URDF), help="source URDF (default %(default)s)")

@@ -334,6 +334,7 @@ def run_viewer(path=None, port=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_rerun", description=__doc__.split("\n")[0],
+                                 usage="%(prog)s LOG --rrd OUT | --connect ADDR - | --viewer [FILE.rrd] [options]",
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("log", nargs="?", help="trial log or dir; '-' = live event stream on stdin (with --connect)")

@@ -221,6 +221,7 @@ def _size(text):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.render_trial", description=__doc__.split("\n")[0],
+                                 usage="%(prog)s DIR [DIR ...] --out VIDEO.mp4|.gif [options]",
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Exit status: 0 ok, 2 bad input.")
     ap.add_argument("trials", nargs="+", metavar="DIR", help="trial dir(s) or .lcmlog file(s); several = side by side")
