@@ -36,6 +36,7 @@ from hyqtools.paths import BUILD_DIR
 
 APP_ID = "hyq"
 DEFAULT_ADDR = "127.0.0.1:9876"
+VIEWER_WAIT_S = 5.0
 RERUN_HOME = BUILD_DIR / "rerun"
 CAMERA_OFFSET = (1.1, -1.7, 0.7)   # 3D view eye relative to the robot [m]: front left, above
 
@@ -268,6 +269,10 @@ def stream(fd, addr, save=None, urdf=hyq_model.DEFAULT_URDF, ready=None):
     """Forward an LCM event stream (hyq_ctrl's trial log, as it is written) read from fd to the
     viewer at addr. Writes 'ready' to the file object `ready` once connected."""
     url, host, port = grpc_url(addr)
+    import time
+    deadline = time.monotonic() + VIEWER_WAIT_S      # a viewer started just before may still be coming up
+    while not check_viewer(host, port, timeout=0.5) and time.monotonic() < deadline:
+        time.sleep(0.2)
     if not check_viewer(host, port):
         raise hyq_model.ModelError("no Rerun viewer at %s:%d (start one: python -m hyqtools.hyq_rerun --viewer)" % (host, port))
     rr = import_rerun()
