@@ -36,12 +36,9 @@ constexpr double kStanding[HYQ_SIM_JOINTS] = HYQ_STANDING_POSE_INIT_RAD;
 
 constexpr double kGravity = 9.81;            /* m/s^2 */
 
-/* Ground contact as a spring-damper through ODE's ERP/CFM (docs/reference/hyq.md
- * §9): the Gazebo HyQ values, stable at 1 ms with QuickStep.
- * mu 0.8 = Gazebo ground (the min of ground 0.8 and foot 1.0). */
-constexpr double kContactStiffness = 1e6;    /* N/m */
-constexpr double kContactDamping = 100.0;    /* N s/m */
-constexpr double kFriction = 0.8;
+/* Ground contact: a spring-damper through ODE's ERP/CFM with Coulomb friction,
+ * its stiffness, damping and mu from the world options (nominal: the Gazebo
+ * HyQ values, world.h; the trial's spread: docs/experiment.md). */
 
 /* Solver: dWorldQuickStep (projected Gauss-Seidel).  The heavy trunk on light
  * legs converges slowly; measured against the exact dWorldStep (standing,
@@ -158,6 +155,13 @@ const char *config_error(const world_options_t *c)
     if (!(c->encoder_noise_std >= 0.0) || !std::isfinite(c->encoder_noise_std))
         return "encoder_noise_std must be >= 0";
     if (!(c->init_perturb >= 0.0) || !std::isfinite(c->init_perturb)) return "init_perturb must be >= 0";
+    if (!(c->friction_mu >= 0.0) || !std::isfinite(c->friction_mu)) return "friction_mu must be >= 0";
+    if (!(c->contact_stiffness > 0.0) || !std::isfinite(c->contact_stiffness)) return "contact_stiffness must be > 0";
+    if (!(c->contact_damping >= 0.0) || !std::isfinite(c->contact_damping)) return "contact_damping must be >= 0";
+    const double start[] = { c->init_drop, c->init_roll, c->init_pitch, c->init_vel[0], c->init_vel[1], c->init_vel[2] };
+    for (double v : start)
+        if (!std::isfinite(v)) return "the initial trunk state must be finite";
+    if (c->init_drop < 0.0) return "init_drop must be >= 0";
     if (!std::isfinite(c->treadmill_speed)) return "treadmill_speed must be finite";
     if (std::isnan(c->torque_bandwidth_hz)) return "torque_bandwidth_hz is NaN";
     const double stds[] = { c->torque_noise_std, c->imu_att_noise_std, c->imu_att_bias_std,
@@ -228,7 +232,7 @@ void place_bodies(hyq_sim *s, const Eigen::Isometry3d &trunk, const double q[kJo
 void setup_surface(const hyq_sim *s, dContact &c)
 {
     c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1 | dContactFDir1;
-    c.surface.mu = kFriction;
+    c.surface.mu = s->cfg.friction_mu;
     c.surface.soft_erp = s->soft_erp;
     c.surface.soft_cfm = s->soft_cfm;
     /* Friction directions fixed to world x / y (fdir1 must lie in the plane). */
@@ -312,8 +316,9 @@ bool build_world(hyq_sim *s, std::string &err)
     dWorldSetAutoDisableFlag(s->world, 0);
 
     const double h = s->cfg.physics_dt;
-    s->soft_erp = h * kContactStiffness / (h * kContactStiffness + kContactDamping);
-    s->soft_cfm = 1.0 / (h * kContactStiffness + kContactDamping);
+    const double k = s->cfg.contact_stiffness, d = s->cfg.contact_damping;
+    s->soft_erp = h * k / (h * k + d);
+    s->soft_cfm = 1.0 / (h * k + d);
 
     /* Bodies at q = 0 (trunk at the origin): the hinges take this as angle 0. */
     const double q0[kJoints] = {};
@@ -360,11 +365,12 @@ bool build_world(hyq_sim *s, std::string &err)
     return true;
 }
 
-/* Trunk height at which the lowest foot sphere just touches z = 0 (level trunk). */
-double standing_height(const hyq_sim *s, const double q[kJoints])
+/* Trunk height at which the lowest foot sphere just touches z = 0, the trunk at roll/pitch rpy. */
+double standing_height(const hyq_sim *s, const double q[kJoints], const double rpy[3])
 {
-    Eigen::Isometry3d frames[kBodies];
-    hyqsim::body_frames(s->model, Eigen::Isometry3d::Identity(), q, frames);
+    Eigen::Isometry3d frames[kBodies], trunk = Eigen::Isometry3d::Identity();
+    trunk.linear() = rpy_to_matrix(rpy);
+    hyqsim::body_frames(s->model, trunk, q, frames);
     double lowest = 0.0;
     for (int l = 0; l < kLegs; ++l) {
         const hyqsim::ShapeDesc &f = s->model.foot[l];
@@ -418,9 +424,14 @@ hyq_sim_t *hyq_sim_create(const world_options_t *cfg, char *err, size_t errlen)
         const hyqsim::JointDesc &jd = s->model.joints[j];
         q[j] = std::fmin(jd.upper, std::fmax(jd.lower, q[j] + cfg->init_perturb * s->rng.uniform_pm1()));
     }
-    const double pos[3] = {0.0, 0.0, standing_height(s, q)};
-    const double rpy[3] = {0.0, 0.0, 0.0};
+    const double rpy[3] = {cfg->init_roll, cfg->init_pitch, 0.0};
+    const double pos[3] = {0.0, 0.0, standing_height(s, q, rpy) + cfg->init_drop};
     hyq_sim_set_pose(s, pos, rpy, q);
+    if (cfg->init_vel[0] != 0.0 || cfg->init_vel[1] != 0.0 || cfg->init_vel[2] != 0.0) {
+        for (int b = 0; b < kBodies; ++b)   /* the robot moves as one body at the start */
+            dBodySetLinearVel(s->body[b], cfg->init_vel[0], cfg->init_vel[1], cfg->init_vel[2]);
+        take_snapshot(s, 0);
+    }
     if (err && errlen) err[0] = '\0';
     return s;
 }

@@ -11,6 +11,7 @@
 
 #include "hyq_sim.h"
 #include "hyq_timing.h"
+#include "rng.h"
 
 void world_options_rig(world_options_t *o)
 {
@@ -22,6 +23,9 @@ void world_options_rig(world_options_t *o)
     o->velocity_limits = 1;
     o->valve_watchdog_ticks = HYQ_MS_TO_TICKS(20); /* as the controller's own sensor watchdog */
     o->valve_safe_kd = 5.0;
+    o->friction_mu = WORLD_FRICTION_MU;
+    o->contact_stiffness = WORLD_CONTACT_STIFFNESS;
+    o->contact_damping = WORLD_CONTACT_DAMPING;
 }
 
 void world_options_default(world_options_t *o)
@@ -31,6 +35,46 @@ void world_options_default(world_options_t *o)
     o->grf_noise_std = 5.0;      /* N: load-cell noise, a few % of a stance force */
     o->encoder_noise_std = 0.0;  /* 80 000 cpr encoders: negligible */
     o->init_perturb = 0.01;      /* rad */
+    o->spread = 1;
+}
+
+/* One uniform draw in [lo, hi] from the stream `tag` of the seed: every
+ * quantity has its own, so adding or dropping one leaves the others. */
+static double spread_uniform(uint64_t seed, uint64_t tag, int k, double lo, double hi)
+{
+    uint64_t state = seed ^ tag;
+    double u = 0.0;
+    for (int i = 0; i <= k; i++)
+        u = rng_splitmix64_uniform(&state);
+    return lo + (hi - lo) * u;
+}
+
+static double spread_log_uniform(uint64_t seed, uint64_t tag, double lo, double hi)
+{
+    return exp(spread_uniform(seed, tag, 0, log(lo), log(hi)));
+}
+
+void world_options_draw_spread(world_options_t *o, uint64_t seed)
+{
+    if (!o->spread)
+        return;
+    /* the tags spell the quantity in ASCII */
+    o->friction_mu = spread_uniform(seed, 0x6672696374696f6eull /* friction */, 0, WORLD_SPREAD_MU_LO,
+                                    WORLD_SPREAD_MU_HI);
+    o->contact_stiffness = spread_log_uniform(seed, 0x7374696666000000ull /* stiff */, WORLD_SPREAD_STIFFNESS_LO,
+                                              WORLD_SPREAD_STIFFNESS_HI);
+    o->contact_damping = spread_log_uniform(seed, 0x64616d7000000000ull /* damp */, WORLD_SPREAD_DAMPING_LO,
+                                            WORLD_SPREAD_DAMPING_HI);
+    o->grf_noise_std *= spread_uniform(seed, 0x6c6f616463656c6cull /* loadcell */, 0, WORLD_SPREAD_GRF_NOISE_LO,
+                                       WORLD_SPREAD_GRF_NOISE_HI);
+    o->init_drop = spread_uniform(seed, 0x64726f7000000000ull /* drop */, 0, 0.0, WORLD_SPREAD_DROP_HI);
+    o->init_roll = spread_uniform(seed, 0x726f6c6c00000000ull /* roll */, 0, -WORLD_SPREAD_TILT_HI,
+                                  WORLD_SPREAD_TILT_HI);
+    o->init_pitch = spread_uniform(seed, 0x7069746368000000ull /* pitch */, 0, -WORLD_SPREAD_TILT_HI,
+                                   WORLD_SPREAD_TILT_HI);
+    for (int k = 0; k < 3; k++)
+        o->init_vel[k] = spread_uniform(seed, 0x76656c0000000000ull /* vel */, k, -WORLD_SPREAD_VEL_HI,
+                                        WORLD_SPREAD_VEL_HI);
 }
 
 hyq_sim_t *world_create_sim(const world_options_t *w, char *err, size_t errlen)

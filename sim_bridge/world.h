@@ -17,7 +17,7 @@ extern "C" {
 
 typedef struct world_options {
     const char *urdf_path;        /* robot model */
-    uint64_t seed;                /* sensor noise and initial-state perturbation */
+    uint64_t seed;                /* sensor noise, initial-state perturbation, the world's spread */
     double physics_dt;            /* s */
     int    substeps;              /* physics steps per control tick (HYQ_TICK_S / physics_dt) */
     double treadmill_speed;       /* belt speed [m/s], the belt moves toward -x; 0 = trotting in place */
@@ -39,7 +39,37 @@ typedef struct world_options {
     double imu_att_bias_std;      /* rad, a constant per axis drawn once per trial */
     double imu_rate_noise_std;    /* rad/s, white, on the angular velocity */
     double imu_rate_bias_std;     /* rad/s, constant per axis, drawn once */
+    /* The ground and the robot's start (docs/experiment.md, "World spread"):
+     * the nominal values unless world_options_draw_spread() drew them. */
+    double friction_mu;           /* Coulomb friction, foot on ground */
+    double contact_stiffness;     /* N/m, foot pad on ground */
+    double contact_damping;       /* N s/m */
+    double init_drop;             /* m, the trunk starts this far above the height where a foot touches */
+    double init_roll, init_pitch; /* rad, initial trunk attitude */
+    double init_vel[3];           /* m/s, initial trunk velocity, world axes */
+    int    spread;                /* 1: world_options_draw_spread() draws the above from the seed */
 } world_options_t;
+
+/* The nominal ground (the Gazebo HyQ values, docs/reference/hyq.md §9). */
+#define WORLD_FRICTION_MU         0.8
+#define WORLD_CONTACT_STIFFNESS   1e6    /* N/m */
+#define WORLD_CONTACT_DAMPING     100.0  /* N s/m */
+
+/* The world spread: the one place its ranges are written (their reasons:
+ * docs/experiment.md, "World spread").  Uniform in [LO, HI]; stiffness and
+ * damping log-uniform; the load-cell noise is the configured std times a
+ * factor in [LO, HI]. */
+#define WORLD_SPREAD_MU_LO          0.6
+#define WORLD_SPREAD_MU_HI          1.0
+#define WORLD_SPREAD_STIFFNESS_LO   5e5    /* N/m */
+#define WORLD_SPREAD_STIFFNESS_HI   2e6
+#define WORLD_SPREAD_DAMPING_LO     50.0   /* N s/m */
+#define WORLD_SPREAD_DAMPING_HI     200.0
+#define WORLD_SPREAD_GRF_NOISE_LO   0.6    /* x grf_noise_std */
+#define WORLD_SPREAD_GRF_NOISE_HI   1.4
+#define WORLD_SPREAD_DROP_HI        0.02   /* m, drop in [0, HI] */
+#define WORLD_SPREAD_TILT_HI        0.02   /* rad, roll and pitch in [-HI, HI] */
+#define WORLD_SPREAD_VEL_HI         0.05   /* m/s, each axis in [-HI, HI] */
 
 /* The sensor models' magnitudes where a realism factor switches them on
  * (hyq_ctrl's defaults; docs/realism.md gives the sources). */
@@ -53,9 +83,15 @@ typedef struct world_options {
  * 40 Hz torque loop, velocity limits on, no noise, no perturbation, no
  * treadmill, seed 1, valve watchdog 20 ms; urdf_path NULL (the caller sets it). */
 void world_options_rig(world_options_t *o);
-/* The trial's world: the rig plus load-cell noise, the initial perturbation
- * and the repository's URDF (relative path). */
+/* The trial's world: the rig plus load-cell noise, the initial perturbation,
+ * the spread switched on (not yet drawn) and the repository's URDF (relative path). */
 void world_options_default(world_options_t *o);
+/* When o->spread is set: draws the ground (friction, contact stiffness and
+ * damping), the load-cell noise and the start (drop, roll, pitch, trunk
+ * velocity) from `seed`, each quantity from its own stream, so that the
+ * draws do not depend on one another.  Otherwise leaves o as it is.  Call it
+ * once, after the options are final (world_cli_finish does). */
+void world_options_draw_spread(world_options_t *o, uint64_t seed);
 
 /* The simulator these options describe; NULL with a message in err. */
 struct hyq_sim *world_create_sim(const world_options_t *w, char *err, size_t errlen);

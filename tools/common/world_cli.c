@@ -11,5 +11,6 @@ int world_cli_finish(world_options_t *w, char *err, size_t errlen)
         return -1;
     }
     w->substeps = (int)lround(substeps);
+    world_options_draw_spread(w, w->seed);
     return 0;
 }

@@ -15,7 +15,7 @@
 
 #define WORLD_OPT_SEED(W)                                                                                  \
     { "seed", CLI_UINT, &(W)->seed, 0, 9007199254740991.0, NULL,                                           \
-      "seed of the sensor noise and initial perturbation", NULL, "seed", 1, NULL }
+      "seed of the trial: sensor noise, start, world spread", NULL, "seed", 1, NULL }
 #define WORLD_OPT_SPEED(W)                                                                                 \
     { "speed", CLI_DOUBLE, &(W)->treadmill_speed, 0.0, 1.0, NULL,                                          \
       "treadmill speed [m/s] (the controller trots forward at it), 0 = in place", NULL, "speed_m_s", 1, NULL }
@@ -25,6 +25,11 @@
 #define WORLD_OPT_PHYSICS_DT(W)                                                                            \
     { "physics-dt", CLI_DOUBLE, &(W)->physics_dt, 1e-4, HYQ_TICK_S, NULL,                                 \
       "physics step [s], must divide the control tick", NULL, "physics_dt", 0, NULL }
+/* The index is world_options_t.spread: off 0, on 1. */
+#define WORLD_OPT_SPREAD(W)                                                                                \
+    { "world-spread", CLI_CHOICE, &(W)->spread, 0, 0, "off|on",                                            \
+      "draw the ground (friction, contact stiffness and damping), the load-cell noise and the start from "  \
+      "--seed (docs/experiment.md); off: the nominal world", NULL, "world_spread", 0, NULL }
 #define WORLD_OPT_URDF(W)                                                                                  \
     { "urdf", CLI_STRING, &(W)->urdf_path, 0, 0, NULL, "robot model", NULL, NULL, 0,                       \
       "sim_bridge/model/hyq.urdf next to the program" }
@@ -48,8 +53,9 @@
     { "gyro-bias", CLI_DOUBLE, (DBL), 0.0, 10.0, NULL,                                                     \
       "with --trunk-state=estimate: rate bias std, drawn per trial [rad/s]", NULL, "gyro_bias_rad_s", 0, NULL }
 
-/* After parsing: the physics steps per control tick.  0, or -1 with a
- * one-line message (--physics-dt does not divide the tick). */
+/* After parsing: the physics steps per control tick and the world's spread,
+ * drawn from --seed (world_options_draw_spread).  0, or -1 with a one-line
+ * message (--physics-dt does not divide the tick). */
 int world_cli_finish(world_options_t *w, char *err, size_t errlen);
 
 #endif

@@ -84,8 +84,11 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         NET_OPT_TAPS(&o->cl.taps),
         NET_OPT_ALPHA(&o->cl.alpha),
         NET_OPT_INPUT_MODE(&o->cl.input_mode),
-        NET_OPT_SEED("net-seed", &o->cl.net_seed),
+        { "net-seed", CLI_UINT, &o->cl.net_seed, 0, 4294967295.0, NULL,
+          "seed of the network's random input weights", &o->cl.seen_net_seed, "net_seed", 0,
+          "--seed (its low 32 bits)" },
         WORLD_OPT_GRF_NOISE(&o->world),
+        WORLD_OPT_SPREAD(&o->world),
         { "trunk-mass", CLI_DOUBLE, &o->cl.trunk_mass, 1.0, 500.0, NULL,
           "mass the trunk controller compensates [kg]", NULL, "trunk_mass_kg", 0, "the URDF's total mass" },
         WORLD_OPT_PHYSICS_DT(&o->world),
@@ -210,6 +213,8 @@ static int finish(ctrl_options_t *o, char *err, size_t errlen)
     c->elm.hidden = (int)o->cl.hidden;
     c->elm.taps = (int)o->cl.taps;
     c->elm.alpha = (float)o->cl.alpha;
+    if (!o->cl.seen_net_seed) /* each trial its own network, unless pinned */
+        o->cl.net_seed = (uint32_t)o->world.seed;
     c->elm.seed = (uint32_t)o->cl.net_seed;
     c->elm.input_mode = (elm_input_mode_t)o->cl.input_mode;
     for (int i = 0; i < o->fault_args.n; i++)

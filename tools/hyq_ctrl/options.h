@@ -32,7 +32,7 @@ typedef struct {
     char urdf[PATH_MAX + 64];          /* default model: next to the executable */
     /* the command line's values in its units, before they become cfg */
     struct {
-        int mode, stance, input_mode, seen_duration;
+        int mode, stance, input_mode, seen_duration, seen_net_seed;
         double train_s, closing_s, test_s, delay_at_s, delay_for_s, freq_hz, alpha, trunk_mass, trunk_ki;
         uint64_t delay_ticks, hidden, taps, net_seed;
         const char *trunk_com;

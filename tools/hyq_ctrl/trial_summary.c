@@ -96,6 +96,29 @@ void summary_phases(json_out_t *j, const trial_schedule_t *s, double dt)
     json_end_object(j);
 }
 
+/* The world the trial ran in: the spread's draws (docs/experiment.md, "World
+ * spread") or the nominal values, and the network's seed. */
+static void summary_world(json_out_t *j, const ctrl_options_t *o)
+{
+    const world_options_t *w = &o->world;
+    json_begin_object(j, "world");
+    json_bool(j, "spread", w->spread);
+    json_int(j, "net_seed", (long long)o->cfg.elm.seed);
+    json_number(j, "friction_mu", w->friction_mu);
+    json_number(j, "contact_stiffness_n_m", w->contact_stiffness);
+    json_number(j, "contact_damping_n_s_m", w->contact_damping);
+    json_number(j, "grf_noise_n", w->grf_noise_std);
+    json_number(j, "init_joint_perturb_rad", w->init_perturb);
+    json_number(j, "init_drop_m", w->init_drop);
+    json_number(j, "init_roll_rad", w->init_roll);
+    json_number(j, "init_pitch_rad", w->init_pitch);
+    json_begin_array(j, "init_vel_m_s");
+    for (int k = 0; k < 3; k++)
+        json_number(j, NULL, w->init_vel[k]);
+    json_end_array(j);
+    json_end_object(j);
+}
+
 /* The gait block.  Trotting: the feet really leave the ground (a trot of duty
  * D leaves each foot unloaded ~(1 - D) of the time) at the commanded frequency. */
 static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot)
@@ -151,6 +174,7 @@ static void summary_json(json_out_t *j, trial_t *t)
                                  "(max - min of all 16 targets during training)");
     json_end_object(j);
     ctrl_options_realism_json(j, t->opt);
+    summary_world(j, t->opt);
     json_begin_object(j, "disturbance");
     json_number(j, "start_s", c->delay_start_tick * dt);
     json_int(j, "ticks", (long long)c->delay_ticks);

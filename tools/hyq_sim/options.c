@@ -47,6 +47,7 @@ int sim_options_parse(sim_options_t *o, int argc, char **argv)
         WORLD_OPT_SEED(&o->world),
         WORLD_OPT_SPEED(&o->world),
         WORLD_OPT_GRF_NOISE(&o->world),
+        WORLD_OPT_SPREAD(&o->world),
         WORLD_OPT_PHYSICS_DT(&o->world),
         WORLD_OPT_URDF(&o->world),
         { "idle-timeout", CLI_DOUBLE, &o->idle_timeout_s, 0.01, 3600.0, NULL,
