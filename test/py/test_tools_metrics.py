@@ -11,46 +11,50 @@ tools_synth.ensure_lcm_types()
 FS = hyq_log.TICK_HZ
 
 
-@pytest.mark.parametrize("f", [1.6, 1.43, 1.72, 2.0])
-def test_frequency_of_a_trot_like_force_pattern(f):
-    """Half-wave contact pattern (rich in harmonics) plus noise: the fundamental is found."""
-    t = np.arange(0, 20, 1 / FS)
+@pytest.mark.parametrize("ratio", [1.0, 0.995, 1.01, 0.95])
+def test_frequency_of_a_trot_like_force_pattern(ratio):
+    """Half-wave contact pattern (rich in harmonics) plus noise, near the target: the phase
+    regression finds the frequency to 1e-4 Hz (far below the 0.5 % = 8e-3 Hz effects)."""
+    f0, f = 1.6, 1.6 * ratio
+    t = np.arange(0, 30, 1 / FS)
     rng = np.random.default_rng(0)
     grf = np.stack([200 * (np.mod(f * t + ph, 1) < 0.6) for ph in (0, 0.5, 0.5, 0)], axis=1)
     grf = grf + 5 * rng.standard_normal(grf.shape)
-    assert hm.gait_frequency(grf, FS) == pytest.approx(f, abs=0.01)
+    assert hm.gait_frequency(grf, t + 150.0, f0) == pytest.approx(f, abs=1e-4)
 
 
-def test_frequency_ignores_bins_below_1hz():
-    t = np.arange(0, 20, 1 / FS)
-    x = 5 * np.sin(2 * np.pi * 0.3 * t) + np.sin(2 * np.pi * 1.6 * t)   # strong slow drift
-    assert hm.gait_frequency(x, FS) == pytest.approx(1.6, abs=0.01)
+def test_frequency_needs_three_windows():
+    t = np.arange(0, 2 * round(FS / 1.6)) / FS
+    assert hm.gait_frequency(np.sin(2 * np.pi * 1.6 * t), t, 1.6) is None
 
 
-def test_contact_counting_frequency():
-    t = np.arange(0, 10, 1 / FS)
-    st = np.stack([np.mod(1.6 * t + ph, 1) < 0.6 for ph in (0, 0.5, 0.5, 0)], axis=1)
-    assert hm.contact_frequency(st, t) == pytest.approx(1.6, abs=0.01)
-
-
-def test_known_phase_drift():
-    """Prediction 2 % slower over 20 s: drift = -2 pi f 0.02 (time between the first and
-    last averaged periods after trimming one period at each end)."""
+def test_known_phase_slip():
+    """Prediction 2 % slower: slip falls at -2 pi f 0.02 rad/s, final = slope x (span of the
+    window centres), max |slip| = |final|."""
     f, ratio, T = 1.6, 0.98, 20.0
     t = np.arange(0, T, 1 / FS)
-    zt = np.maximum(0, np.sin(2 * np.pi * f * t))
-    zp = np.maximum(0, np.sin(2 * np.pi * f * ratio * t))
-    drift, _ = hm.phase_drift(zp, zt, FS, f)
-    per = round(FS / f) / FS
-    expected = -2 * np.pi * f * (1 - ratio) * (T - 3 * per)
-    assert drift == pytest.approx(expected, rel=0.03)
+    zt = np.maximum(0, np.sin(2 * np.pi * f * t))[:, None]
+    zp = np.maximum(0, np.sin(2 * np.pi * f * ratio * t))[:, None]
+    slip, (t_mid, series) = hm.phase_slip(zp, zt, t, f)
+    slope = -2 * np.pi * f * (1 - ratio)
+    assert slip["slope"] == pytest.approx(slope, rel=0.01)
+    assert slip["final"] == pytest.approx(slope * (t_mid[-1] - t_mid[0]), rel=0.02)
+    assert slip["max"] == pytest.approx(abs(slip["final"]), rel=1e-9)
+    assert series[0] == 0.0
 
 
-def test_constant_lag_has_no_drift():
-    t = np.arange(0, 10, 1 / FS)
-    zt, zp = np.sin(2 * np.pi * 1.6 * t), np.sin(2 * np.pi * 1.6 * t - 0.4)
-    drift, lag = hm.phase_drift(zp, zt, FS)
-    assert abs(drift) < 0.02 and lag == pytest.approx(-0.4, abs=0.02)
+def test_constant_lag_has_no_slip_and_a_transient_slip_shows_in_its_max():
+    t = np.arange(0, 20, 1 / FS)
+    zt = np.sin(2 * np.pi * 1.6 * t)[:, None]
+    lag = np.where((t > 8) & (t < 12), -0.5, 0.0)      # falls behind, then catches up
+    zp = np.sin(2 * np.pi * 1.6 * t + lag)[:, None]
+    slip, _ = hm.phase_slip(zp, zt, t, 1.6)
+    assert abs(slip["final"]) < 1e-6
+    assert slip["max"] == pytest.approx(0.5, abs=0.01)
+    const, _ = hm.phase_slip(np.sin(2 * np.pi * 1.6 * t - 0.4)[:, None], zt, t, 1.6)
+    # a window of round(250 / 1.6) = 156 ticks is 0.25 tick short of a period: the phase
+    # estimate ripples by ~1e-3 rad, far below the slips measured (0.1-3 rad)
+    assert abs(const["final"]) < 2e-3 and abs(const["slope"]) < 1e-4
 
 
 def test_nrmse_of_known_errors():
@@ -105,8 +109,9 @@ def test_trial_metrics_recover_synthetic_truth(tmp_path):
                                     t_train=4, t_closing=2, t_test=8)
     m = hm.trial_metrics(hyq_log.load_trial(tmp_path))
     assert m["fell"] and m["fall_time_s"] == pytest.approx(truth["fall_time_s"])
-    assert m["gait"]["target_freq_hz"] == pytest.approx(1.6, abs=0.01)
-    assert m["gait"]["test_freq_hz"] == pytest.approx(1.6 * 0.95, abs=0.02)
-    assert m["gait"]["phase_drift_rad"] < -0.5           # prediction falls behind
+    assert m["gait"]["target_freq_hz"] == pytest.approx(1.6, abs=1e-6)
+    assert m["gait"]["test_freq_hz"] == pytest.approx(1.6 * 0.95, abs=0.01)
+    assert m["gait"]["phase_slip_final_rad"] < -0.5      # prediction falls behind
+    assert m["gait"]["phase_slip_slope_rad_s"] == pytest.approx(-2 * np.pi * 1.6 * 0.05, rel=0.05)
     for p in ("train", "closing", "test"):
         assert m["nrmse"][p] == pytest.approx(truth["nrmse"][p], rel=1e-4)

@@ -7,7 +7,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 TOOL = [sys.executable, "-m", "hyqtools.sweep_report"]
 COLS = ["stance", "seed", "speed", "delay_ticks", "status", "fell", "fall_time_s", "nrmse_test",
-        "test_freq_hz", "phase_drift_rad", "returncode", "wall_s", "dir"]
+        "test_freq_hz", "phase_slip_final_rad", "returncode", "wall_s", "dir"]
 
 
 def campaign(d, rows):
@@ -23,7 +23,7 @@ def campaign(d, rows):
 def row(stance, seed, delay, fell=False, status="ok"):
     return {"stance": stance, "seed": seed, "speed": 0, "delay_ticks": delay, "status": status,
             "fell": str(fell), "nrmse_test": 0.04 if stance == "pse" else 0.1, "test_freq_hz": 1.6,
-            "phase_drift_rad": 0.0 if stance == "pse" else -1.0}
+            "phase_slip_final_rad": 0.0 if stance == "pse" else -1.0}
 
 
 def test_figure_from_two_campaigns(tmp_path):

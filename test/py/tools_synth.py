@@ -97,9 +97,10 @@ def synth_trial(out_dir, mode="trial", stance="pse", seed=1, speed=0.0, fs=hyq_l
                "nrmse": hyq_metrics.phase_nrmse(r, phase) if net else {"train": None, "closing": None, "test": None},
                "disturbance": {"start_s": delay_start, "ticks": delay_ticks if delay_start is not None else 0,
                                "duration_s": delay_duration if delay_start is not None else 0.0},
-               "gait": {"target_freq_hz": freq, "test_freq_hz": freq * test_freq_ratio if net else None,
-                        "phase_drift_rad": None}, "interrupted": False, "log": hyq_log.LOG_NAME}
-    options = {"mode": mode, "stance": stance, "seed": seed, "speed_m_s": speed, "hal": "ode"}
+               "gait": {"target_freq_hz": freq, "duty": duty,
+                        "test_freq_hz": freq * test_freq_ratio if net else None, "phase_slip_final_rad": None},
+               "interrupted": False, "log": hyq_log.LOG_NAME}
+    options = {"mode": mode, "stance": stance, "seed": seed, "speed_m_s": speed, "hal": "ode", "freq_hz": freq}
     path = out / hyq_log.LOG_NAME
     with hyq_log.LogWriter(path) as w:
         w.write_options(options)

@@ -12,17 +12,21 @@
 #include "tick_record.h"
 #include "trial_summary.h"
 
-/* Where the metrics measure: the test phase of a trial; the reference trot
- * after its start-up ramp. */
+/* Where the metrics measure: the test phase of a trial, and its part from
+ * 1 s after the disturbance on (lost_gait, docs/experiment.md); the reference
+ * trot after its start-up ramp. */
 static void start_metrics(trial_t *t, uint64_t total_ticks)
 {
     const hyq_ctrl_config_t *c = &t->opt->cfg;
     const double t_test0 = (c->schedule.train_ticks + c->schedule.closing_ticks) * HYQ_TICK_S;
     const double t_end = total_ticks * HYQ_TICK_S;
+    const double t_after = (c->delay_start_tick + c->delay_len_ticks) * HYQ_TICK_S + LOST_GAIT_SETTLE_S;
     if (c->mode == CTRL_MODE_TRIAL)
-        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, t_test0, t_end, t_test0, t_end);
+        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, t_test0, t_end, fmax(t_after, t_test0),
+                     t_test0, t_end);
     else
-        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, c->trot.ramp_s + 1.0, t_end, 0.0, 0.0);
+        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, c->trot.ramp_s + 1.0, t_end, t_end, 0.0,
+                     0.0);
 }
 
 /* One control tick.  0 to go on, 1 after a fall, -errno from the HAL. */

@@ -6,7 +6,7 @@
 #include "leg_kinematics.h"
 
 void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double freq_t0, double freq_t1,
-                  double drift_t0, double drift_t1)
+                  double after_t0, double drift_t0, double drift_t1)
 {
     memset(m, 0, sizeof(*m));
     m->dt = dt;
@@ -14,8 +14,10 @@ void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double f
     m->y_lo = m->y_lo_all = INFINITY;
     m->y_hi_all = -INFINITY;
     m->y_hi = -INFINITY;
-    m->freq_t0 = freq_t0;
-    m->freq_t1 = freq_t1;
+    m->test.t0 = freq_t0;
+    m->test.t1 = freq_t1;
+    m->after.t0 = after_t0;
+    m->after.t1 = freq_t1;
     m->drift_t0 = drift_t0;
     m->drift_t1 = drift_t1;
     m->win_len = (uint32_t)lround(1.0 / (target_freq_hz * dt));
@@ -26,66 +28,93 @@ void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double f
     m->fall_max_tilt = sp.fall_max_tilt;
 }
 
-static void track_contacts(trial_metrics_t *m, double t, const float grf[HYQ_NUM_LEGS])
-{
-    const double min_gap = 0.5 / m->target_freq_hz; /* debounce: half a period */
-    const int in_window = t >= m->freq_t0 && t < m->freq_t1;
-    m->window_ticks += (uint64_t)in_window;
-    for (int i = 0; i < HYQ_NUM_LEGS; i++) {
-        m->unloaded_ticks[i] += (uint64_t)(in_window && grf[i] < CONTACT_OFF_N);
-        if (!m->contact[i] && grf[i] > CONTACT_ON_N) {
-            m->contact[i] = 1;
-            if (in_window &&
-                (m->onsets[i] == 0 || t - m->last_onset[i] > min_gap)) {
-                if (m->onsets[i] == 0)
-                    m->first_onset[i] = t;
-                m->last_onset[i] = t;
-                m->onsets[i]++;
-            }
-        } else if (m->contact[i] && grf[i] < CONTACT_OFF_N) {
-            m->contact[i] = 0;
-        }
-    }
-}
-
 static double wrap_pi(double a)
 {
-    while (a > M_PI)
-        a -= 2.0 * M_PI;
-    while (a <= -M_PI)
-        a += 2.0 * M_PI;
-    return a;
+    return a - 2.0 * M_PI * floor((a + M_PI) / (2.0 * M_PI));
+}
+
+/* The next window's value of a continuous phase. */
+static void series_add(phase_series_t *s, double t, double phase)
+{
+    if (s->n == 0)
+        s->first = phase;
+    s->last = phase;
+    s->max_dev = fmax(s->max_dev, fabs(phase - s->first));
+    s->n++;
+    s->st += t;
+    s->sp += phase;
+    s->stt += t * t;
+    s->stp += t * phase;
+}
+
+/* A wrapped phase made continuous with the previous window's (less than pi apart). */
+static double unwrap_next(int first, double prev, double wrapped)
+{
+    return first ? wrapped : prev + wrap_pi(wrapped - prev);
+}
+
+static double series_slope(const phase_series_t *s)
+{
+    const double den = s->n * s->stt - s->st * s->st;
+    return s->n >= 3 && den > 0.0 ? (s->n * s->stp - s->st * s->sp) / den : NAN;
+}
+
+/* Demodulation at the target frequency: x e^{-i w t} into acc. */
+static void demod(double acc[2], double x, double w, double t)
+{
+    acc[0] += x * cos(w * t);
+    acc[1] -= x * sin(w * t);
+}
+
+static void track_grf(struct gait_window *g, double t, const float grf[HYQ_NUM_LEGS], double w, uint32_t win_len,
+                      double dt)
+{
+    if (!(t >= g->t0 && t < g->t1))
+        return;
+    g->ticks++;
+    if (g->n == 0)
+        g->t_start = t;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++) {
+        g->unloaded_ticks[i] += (uint64_t)(grf[i] < CONTACT_OFF_N);
+        demod(g->acc[i], grf[i], w, t);
+    }
+    if (++g->n < win_len)
+        return;
+    const double t_mid = g->t_start + 0.5 * (win_len - 1) * dt;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++) {
+        phase_series_t *s = &g->phase[i];
+        series_add(s, t_mid, unwrap_next(s->n == 0, s->last, atan2(g->acc[i][1], g->acc[i][0])));
+    }
+    g->n = 0;
+    memset(g->acc, 0, sizeof(g->acc));
 }
 
 static void track_phase(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel)
 {
     const double w = 2.0 * M_PI * m->target_freq_hz;
+    if (m->win_n == 0)
+        m->slip_t_start = t;
     for (int foot = 0; foot < 2; foot++) { /* LF, RF */
         float q_pred[3], p_pred[3], p_tgt[3];
-        q_pred[0] = tel->q_target[HYQ_JIDX(foot, HYQ_HAA)];
+        q_pred[0] = tel->q_des[HYQ_JIDX(foot, HYQ_HAA)]; /* the arm's own HAA, clock-free in both arms */
         q_pred[1] = tel->y_pred[2 * foot + 0];
         q_pred[2] = tel->y_pred[2 * foot + 1];
         leg_fk(foot, q_pred, p_pred);
         leg_fk(foot, &tel->q_target[HYQ_JIDX(foot, 0)], p_tgt);
-        m->acc_pred[foot][0] += p_pred[2] * cos(w * t);
-        m->acc_pred[foot][1] -= p_pred[2] * sin(w * t);
-        m->acc_tgt[foot][0] += p_tgt[2] * cos(w * t);
-        m->acc_tgt[foot][1] -= p_tgt[2] * sin(w * t);
+        demod(m->acc_pred[foot], p_pred[2], w, t);
+        demod(m->acc_tgt[foot], p_tgt[2], w, t);
     }
     if (++m->win_n < m->win_len)
         return;
+    const int first = m->slip.n == 0;
+    double mean = 0.0;
     for (int foot = 0; foot < 2; foot++) {
-        double d = atan2(m->acc_pred[foot][1], m->acc_pred[foot][0]) -
-                   atan2(m->acc_tgt[foot][1], m->acc_tgt[foot][0]);
-        d = wrap_pi(d);
-        if (m->windows == 0) {
-            m->phase_first[foot] = d;
-            m->phase_last[foot] = d;
-        } else { /* unwrap against the previous window */
-            m->phase_last[foot] += wrap_pi(d - wrap_pi(m->phase_last[foot]));
-        }
+        const double d = atan2(m->acc_pred[foot][1], m->acc_pred[foot][0]) -
+                         atan2(m->acc_tgt[foot][1], m->acc_tgt[foot][0]);
+        m->slip_foot[foot] = unwrap_next(first, m->slip_foot[foot], wrap_pi(d));
+        mean += 0.5 * m->slip_foot[foot];
     }
-    m->windows++;
+    series_add(&m->slip, m->slip_t_start + 0.5 * (m->win_len - 1) * m->dt, mean);
     m->win_n = 0;
     memset(m->acc_pred, 0, sizeof(m->acc_pred));
     memset(m->acc_tgt, 0, sizeof(m->acc_tgt));
@@ -113,7 +142,9 @@ int metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel, 
         if (t >= m->drift_t0 && t < m->drift_t1)
             track_phase(m, t, tel);
     }
-    track_contacts(m, t, grf);
+    const double w = 2.0 * M_PI * m->target_freq_hz;
+    track_grf(&m->test, t, grf, w, m->win_len, m->dt);
+    track_grf(&m->after, t, grf, w, m->win_len, m->dt);
     if (!m->fell && (trunk_pos[2] < m->fall_min_height || fabs(trunk_rpy[0]) > m->fall_max_tilt ||
                      fabs(trunk_rpy[1]) > m->fall_max_tilt)) {
         m->fell = 1;
@@ -133,35 +164,41 @@ double metrics_nrmse(const trial_metrics_t *m, int phase)
     return sqrt(m->sq[phase] / (double)m->n[phase]) / range;
 }
 
-double metrics_freq_hz(const trial_metrics_t *m)
+double metrics_freq_hz(const trial_metrics_t *m, const struct gait_window *g)
 {
     double sum = 0.0;
-    int feet = 0;
-    for (int i = 0; i < HYQ_NUM_LEGS; i++) {
-        if (m->onsets[i] >= 3 && m->last_onset[i] > m->first_onset[i]) {
-            sum += (m->onsets[i] - 1) / (m->last_onset[i] - m->first_onset[i]);
-            feet++;
-        }
-    }
-    return feet ? sum / feet : NAN;
+    for (int i = 0; i < HYQ_NUM_LEGS; i++)
+        sum += series_slope(&g->phase[i]);
+    return m->target_freq_hz + sum / HYQ_NUM_LEGS / (2.0 * M_PI); /* NAN unless every foot has 3 windows */
 }
 
-double metrics_phase_drift_rad(const trial_metrics_t *m)
+double metrics_swing_fraction(const struct gait_window *g)
 {
-    if (m->windows < 2)
-        return NAN;
-    /* Change of (predicted - target) phase from the first to the last gait
-     * period; negative: the prediction falls behind the target (hyqtools.hyq_metrics
-     * uses the same convention). */
-    return 0.5 * ((m->phase_last[0] - m->phase_first[0]) + (m->phase_last[1] - m->phase_first[1]));
-}
-
-double metrics_swing_fraction(const trial_metrics_t *m)
-{
-    if (m->window_ticks == 0)
+    if (g->ticks == 0)
         return NAN;
     double sum = 0.0;
     for (int i = 0; i < HYQ_NUM_LEGS; i++)
-        sum += (double)m->unloaded_ticks[i];
-    return sum / (HYQ_NUM_LEGS * (double)m->window_ticks);
+        sum += (double)g->unloaded_ticks[i];
+    return sum / (HYQ_NUM_LEGS * (double)g->ticks);
+}
+
+int metrics_trotting(const trial_metrics_t *m, const struct gait_window *g, double duty)
+{
+    const double f = metrics_freq_hz(m, g), f0 = m->target_freq_hz;
+    return !m->fell && isfinite(f) && fabs(f - f0) < 0.05 * f0 && metrics_swing_fraction(g) > 0.5 * (1.0 - duty);
+}
+
+double metrics_slip_max_rad(const trial_metrics_t *m)
+{
+    return m->slip.n >= 2 ? m->slip.max_dev : NAN;
+}
+
+double metrics_slip_final_rad(const trial_metrics_t *m)
+{
+    return m->slip.n >= 2 ? m->slip.last - m->slip.first : NAN;
+}
+
+double metrics_slip_slope_rad_s(const trial_metrics_t *m)
+{
+    return series_slope(&m->slip);
 }

@@ -1,7 +1,7 @@
 /*
  * trial_metrics.h - what summary.json reports about a trial, computed online
  * tick by tick (no sample storage): falls, NRMSE per phase, the trot
- * frequency measured from the foot forces, the phase drift of the
+ * frequency measured from the foot forces, the phase slip of the
  * network's front-foot heights against the target's.
  */
 #ifndef HYQ_TRIAL_METRICS_H
@@ -10,8 +10,18 @@
 #include <stdint.h>
 #include "controller.h"
 
-#define CONTACT_ON_N  60.0       /* foot-force contact detection, with hysteresis */
-#define CONTACT_OFF_N 30.0
+#define CONTACT_OFF_N 30.0      /* a foot below this force is unloaded (swing fraction) */
+#define LOST_GAIT_SETTLE_S 1.0   /* lost_gait is judged from this long after the disturbance's end */
+
+/* A phase measured once per gait period (one window of the target period),
+ * unwrapped from window to window, and its straight-line fit over time.
+ * The one definition of the gait's frequency and of the phase slip
+ * (docs/experiment.md, "Metrics"; hyqtools.hyq_metrics has the same, tested). */
+typedef struct {
+    int n;                           /* windows */
+    double first, last, max_dev;     /* phase of the first, last window; max |phase - first| */
+    double st, sp, stt, stp;         /* regression sums over (window centre t, phase) */
+} phase_series_t;
 
 typedef struct {
     double dt, target_freq_hz;
@@ -20,36 +30,56 @@ typedef struct {
     uint64_t n[3];
     double y_lo, y_hi;            /* target range during training */
     double y_lo_all, y_hi_all;    /* ... and over the whole trial */
-    /* Trot frequency: contact onsets per foot inside [freq_t0, freq_t1). */
-    double freq_t0, freq_t1;
-    int contact[HYQ_NUM_LEGS], onsets[HYQ_NUM_LEGS];
-    double first_onset[HYQ_NUM_LEGS], last_onset[HYQ_NUM_LEGS];
-    uint64_t window_ticks, unloaded_ticks[HYQ_NUM_LEGS]; /* feet off the ground (GRF < CONTACT_OFF_N) */
-    /* Phase drift: one-period DFT windows of the front feet's heights. */
+    uint32_t win_len;             /* ticks of one window: one target gait period */
+    /* The gait inside [t0, t1): per foot, the phase of its GRF at the target
+     * frequency in each window (frequency = target + slope / 2 pi) and the
+     * ticks it spends unloaded.  test: the test phase (target mode: after the
+     * ramp); after: from 1 s after the disturbance's end (lost_gait). */
+    struct gait_window {
+        double t0, t1, t_start, acc[HYQ_NUM_LEGS][2];   /* [foot][re, im] */
+        uint32_t n;
+        phase_series_t phase[HYQ_NUM_LEGS];
+        uint64_t ticks, unloaded_ticks[HYQ_NUM_LEGS]; /* feet off the ground (GRF < CONTACT_OFF_N) */
+    } test, after;
+    /* Phase slip: per front foot, the phase of the network's foot height
+     * minus the target's, per window inside [drift_t0, drift_t1). */
     double drift_t0, drift_t1;
-    uint32_t win_len, win_n;
-    double acc_pred[2][2], acc_tgt[2][2];    /* [foot][re, im] */
-    int windows;
-    double phase_first[2], phase_last[2];
+    uint32_t win_n;
+    double slip_t_start, acc_pred[2][2], acc_tgt[2][2];    /* [foot][re, im] */
+    double slip_foot[2];          /* each foot's unwrapped phase difference */
+    phase_series_t slip;          /* the mean over the two feet, from its first window */
     /* Falls: the firmware's criterion (safety_params_t), on ground truth. */
     double fall_min_height, fall_max_tilt;
     int fell;
     double fall_time_s;
 } trial_metrics_t;
 
-/* freq window: where the gait frequency is measured; drift window: where the
- * phase drift is measured (empty when the network never drives). */
+/* test window: where the gait frequency and swing fraction are measured;
+ * after window: the same after the disturbance (lost_gait; empty: t0 >= t1);
+ * drift window: where the phase slip is measured (empty when the network
+ * never drives). */
 void metrics_init(trial_metrics_t *m, double dt, double target_freq_hz, double freq_t0, double freq_t1,
-                  double drift_t0, double drift_t1);
+                  double after_t0, double drift_t0, double drift_t1);
 /* Returns 1 on the tick the robot is detected to have fallen. */
 int  metrics_tick(trial_metrics_t *m, double t, const hyq_ctrl_telemetry_t *tel, int net_ran,
                   const float grf[HYQ_NUM_LEGS], const double trunk_pos[3], const double trunk_rpy[3]);
 /* NAN where there is nothing to report. */
 double metrics_nrmse(const trial_metrics_t *m, int phase);
-double metrics_freq_hz(const trial_metrics_t *m);
-double metrics_phase_drift_rad(const trial_metrics_t *m);
-/* Share of the frequency window the feet spend unloaded (a trot with duty
- * factor D gives about 1 - D; a robot that only shifts its weight gives ~0). */
-double metrics_swing_fraction(const trial_metrics_t *m);
+/* The gait frequency [Hz] in a window (m->test or m->after): the target
+ * frequency plus the mean over the feet of the slope of their GRF phase
+ * (rad/s) / 2 pi; NAN with < 3 windows. */
+double metrics_freq_hz(const trial_metrics_t *m, const struct gait_window *g);
+/* Share of the window the feet spend unloaded (a trot with duty factor D
+ * gives about 1 - D; a robot that only shifts its weight gives ~0). */
+double metrics_swing_fraction(const struct gait_window *g);
+/* Trotting in a window: not fallen, frequency within 5 % of the target,
+ * swing fraction above half of 1 - duty. */
+int metrics_trotting(const trial_metrics_t *m, const struct gait_window *g, double duty);
+/* Phase slip of the network's front-foot heights against the target's, from
+ * the first window on (mean of LF and RF; negative: the network falls behind):
+ * its largest |value|, its last value [rad] and its fitted slope [rad/s]. */
+double metrics_slip_max_rad(const trial_metrics_t *m);
+double metrics_slip_final_rad(const trial_metrics_t *m);
+double metrics_slip_slope_rad_s(const trial_metrics_t *m);
 
 #endif

@@ -119,19 +119,27 @@ static void summary_world(json_out_t *j, const ctrl_options_t *o)
     json_end_object(j);
 }
 
-/* The gait block.  Trotting: the feet really leave the ground (a trot of duty
- * D leaves each foot unloaded ~(1 - D) of the time) at the commanded frequency. */
-static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot)
+/* The gait block (docs/experiment.md, "Metrics").  Trotting: the feet really
+ * leave the ground (a trot of duty D leaves each foot unloaded ~(1 - D) of the
+ * time) at the commanded frequency. */
+static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot, int trial_mode)
 {
-    const double f_cmd = (double)trot->freq_hz, f_meas = metrics_freq_hz(m), swing = metrics_swing_fraction(m);
     json_begin_object(j, "gait");
-    json_number(j, "target_freq_hz", f_cmd);
-    json_number(j, "test_freq_hz", f_meas);
-    json_number(j, "freq_window_start_s", m->freq_t0);
-    json_number(j, "phase_drift_rad", metrics_phase_drift_rad(m));
-    json_number(j, "swing_fraction", swing);
-    json_bool(j, "trotting", !m->fell && isfinite(f_meas) && fabs(f_meas - f_cmd) < 0.05 * f_cmd &&
-                                 swing > 0.5 * (1.0 - trot->duty));
+    json_number(j, "target_freq_hz", (double)trot->freq_hz);
+    json_number(j, "duty", (double)trot->duty);
+    json_number(j, "test_freq_hz", metrics_freq_hz(m, &m->test));
+    json_number(j, "freq_window_start_s", m->test.t0);
+    json_number(j, "phase_slip_max_rad", metrics_slip_max_rad(m));
+    json_number(j, "phase_slip_final_rad", metrics_slip_final_rad(m));
+    json_number(j, "phase_slip_slope_rad_s", metrics_slip_slope_rad_s(m));
+    json_number(j, "swing_fraction", metrics_swing_fraction(&m->test));
+    json_bool(j, "trotting", metrics_trotting(m, &m->test, trot->duty));
+    if (trial_mode) {
+        json_number(j, "after_window_start_s", m->after.t0);
+        json_number(j, "after_freq_hz", metrics_freq_hz(m, &m->after));
+        json_number(j, "after_swing_fraction", metrics_swing_fraction(&m->after));
+        json_bool(j, "lost_gait", !m->fell && !metrics_trotting(m, &m->after, trot->duty));
+    }
     json_end_object(j);
 }
 
@@ -180,7 +188,7 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_int(j, "ticks", (long long)c->delay_ticks);
     json_number(j, "duration_s", c->delay_len_ticks * dt);
     json_end_object(j);
-    summary_gait(j, m, &c->trot);
+    summary_gait(j, m, &c->trot, c->mode == CTRL_MODE_TRIAL);
     json_string(j, "log", "trial.lcmlog");
     json_end_object(j);
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Metrics of a HyQ trial: NRMSE per phase, gait frequency, phase drift, falls.
+"""Metrics of a HyQ trial: NRMSE per phase, gait frequency, phase slip, falls.
 
 NRMSE (used in every plot and table): r_k = sqrt(mean over the 16 network outputs
 of (y_target - y_pred)^2) at tick k, divided by R = max - min over all 16 target
@@ -27,7 +27,6 @@ URDF = hyq_log.REPO_ROOT / "sim_bridge" / "model" / "hyq.urdf"
 # The firmware's fall criterion (firmware/safety.h), the same on every side.
 FALL_Z_MIN = firmware_params.FALL_MIN_HEIGHT_M      # [m] trunk height below which the robot has fallen
 FALL_ANGLE_MAX = firmware_params.FALL_MAX_TILT_RAD  # [rad] |roll| or |pitch| above which it has fallen
-FMIN_HZ = 1.0           # spectrum bins below this are zeroed (drift, standing still)
 
 
 # ----------------------------------------------------------------- kinematics
@@ -125,78 +124,77 @@ def phase_nrmse(r_inst, phase):
 
 
 # ----------------------------------------------------------------- gait frequency and phase
-def gait_frequency(x, fs, fmin=FMIN_HZ):
-    """Dominant frequency [Hz] of x (N,) or (N, k): Blackman-Harris window, rfft (zero
-    padded 8x), magnitude averaged over columns, bins < fmin zeroed, argmax refined
-    by a parabola through log|X| (original code's method). None if x is too short."""
-    from scipy.signal.windows import blackmanharris  # scipy.signal is slow to import: only when used
-    x = np.asarray(x, dtype=np.float64)
+# The one definition of both (docs/experiment.md, "Metrics"), the same as the C side
+# (tools/hyq_ctrl/trial_metrics.c, tested to agree): a signal's phase at the target frequency f0
+# in consecutive windows of one target period (round(fs / f0) ticks, an incomplete last window
+# dropped), unwrapped from window to window, against the window centres' times.
+LOST_GAIT_SETTLE_S = 1.0    # lost_gait is judged from this long after the disturbance's end
+CONTACT_OFF_N = 30.0        # a foot below this force is unloaded (swing fraction)
+
+
+def window_phases(x, t, f0, fs):
+    """(t_mid (W,), phase (W, k)): the phase of x (N,) or (N, k) at f0 in each window of one
+    target period, wrapped to (-pi, pi]."""
+    x = np.asarray(x, np.float64)
     if x.ndim == 1:
         x = x[:, None]
-    n = x.shape[0]
-    if n < 16:
+    n = int(round(fs / f0))
+    w_count = len(x) // n
+    if w_count == 0:
+        return np.zeros(0), np.zeros((0, x.shape[1]))
+    t = np.asarray(t, np.float64)[:w_count * n]
+    w = 2.0 * np.pi * f0
+    z = x[:w_count * n] * (np.cos(w * t) - 1j * np.sin(w * t))[:, None]
+    acc = z.reshape(w_count, n, -1).sum(axis=1)
+    t_mid = t.reshape(w_count, n)[:, 0] + 0.5 * (n - 1) / fs
+    return t_mid, np.arctan2(acc.imag, acc.real)
+
+
+def _slope(t, y):
+    """Least-squares slope of y (W,) or (W, k) against t; None with < 3 windows."""
+    if len(t) < 3:
         return None
-    x = x - x.mean(axis=0)
-    w = blackmanharris(n)[:, None]
-    nfft = 1 << int(math.ceil(math.log2(8 * n)))
-    mag = np.abs(np.fft.rfft(x * w, n=nfft, axis=0)).mean(axis=1)
-    freqs = np.fft.rfftfreq(nfft, 1.0 / fs)
-    mag[freqs < fmin] = 0.0
-    k = int(np.argmax(mag))
-    if mag[k] <= 0:
+    tc = t - t.mean()
+    return (tc[:, None] * (y - y.mean(axis=0))).sum(axis=0) / (tc ** 2).sum() if y.ndim > 1 else \
+        float((tc * (y - y.mean())).sum() / (tc ** 2).sum())
+
+
+def gait_frequency(x, t, f0, fs=hyq_log.TICK_HZ):
+    """Gait frequency [Hz] of x (N,) or (N, k), e.g. the four GRFs: f0 plus the mean over the
+    columns of the slope of their unwrapped window phase / 2 pi. None with < 3 windows."""
+    t_mid, ph = window_phases(x, t, f0, fs)
+    s = _slope(t_mid, np.unwrap(ph, axis=0))
+    return None if s is None else float(f0 + np.mean(s) / (2.0 * np.pi))
+
+
+def phase_slip(z_pred, z_target, t, f0, fs=hyq_log.TICK_HZ):
+    """Phase slip of z_pred against z_target, each (N, k) (k feet): per window, the phase of
+    the prediction minus that of the target, unwrapped per foot, its mean over the feet, from
+    the first window on. Negative = the prediction falls behind. {max, final, slope} [rad,
+    rad, rad/s] (None where there are too few windows) and the series (t_mid, slip)."""
+    t_mid, pp = window_phases(z_pred, t, f0, fs)
+    _, pt = window_phases(z_target, t, f0, fs)
+    d = np.unwrap(np.angle(np.exp(1j * (pp - pt))), axis=0).mean(axis=1) if len(t_mid) else np.zeros(0)
+    slip = d - d[0] if len(d) else d
+    out = {"max": float(np.max(np.abs(slip))) if len(d) >= 2 else None,
+           "final": float(slip[-1]) if len(d) >= 2 else None,
+           "slope": _slope(t_mid, d)}
+    return out, (t_mid, slip)
+
+
+def swing_fraction(grf):
+    """Share of the samples the feet spend unloaded (GRF < CONTACT_OFF_N)."""
+    grf = np.asarray(grf)
+    return float(np.mean(grf < CONTACT_OFF_N)) if grf.size else None
+
+
+def trotting(fell, freq, swing, f0, duty):
+    """Not fallen, frequency within 5 % of f0, swing fraction above half of 1 - duty (None
+    without a duty)."""
+    if duty is None:
         return None
-    if 0 < k < len(mag) - 1 and mag[k - 1] > 0 and mag[k + 1] > 0:
-        a, b, c = np.log(mag[k - 1]), np.log(mag[k]), np.log(mag[k + 1])
-        den = a - 2 * b + c
-        k = k + (0.5 * (a - c) / den if den != 0 else 0.0)
-    return float(k * fs / nfft)
-
-
-def contact_frequency(stance, t):
-    """Gait frequency [Hz] by counting touchdowns (0 -> 1 edges) per leg; None if < 2."""
-    stance = np.asarray(stance) > 0
-    rates = []
-    for leg in range(stance.shape[1]):
-        td = np.flatnonzero(~stance[:-1, leg] & stance[1:, leg]) + 1
-        if len(td) >= 2 and t[td[-1]] > t[td[0]]:
-            rates.append((len(td) - 1) / (t[td[-1]] - t[td[0]]))
-    return float(np.mean(rates)) if rates else None
-
-
-def _narrowband(x, fs, f0):
-    """x band-passed to [0.5 f0, 1.5 f0] by FFT masking (keeps the gait fundamental only)."""
-    x = np.asarray(x, np.float64) - np.mean(x)
-    X = np.fft.rfft(x)
-    f = np.fft.rfftfreq(len(x), 1.0 / fs)
-    X[(f < 0.5 * f0) | (f > 1.5 * f0)] = 0
-    return np.fft.irfft(X, n=len(x))
-
-
-def phase_difference(z_pred, z_target, fs, f0=None):
-    """Unwrapped phase of z_pred minus phase of z_target [rad] over time (Hilbert
-    transform of the gait-fundamental band). Negative and falling = the prediction
-    falls behind the target."""
-    from scipy.signal import hilbert
-    f0 = f0 or gait_frequency(z_target, fs)
-    if f0 is None:
-        return None
-    ap = hilbert(_narrowband(z_pred, fs, f0))
-    at = hilbert(_narrowband(z_target, fs, f0))
-    return np.unwrap(np.angle(ap * np.conj(at)))
-
-
-def phase_drift(z_pred, z_target, fs, f0=None):
-    """Change of the predicted-minus-target phase [rad] from the first to the last gait
-    period of the window (each averaged over one period; one period trimmed at both
-    ends against Hilbert edge effects). (drift, mean lag) or (None, None)."""
-    f0 = f0 or gait_frequency(z_target, fs)
-    if f0 is None:
-        return None, None
-    per = int(round(fs / f0))
-    if len(z_pred) < 4 * per:
-        return None, None
-    d = phase_difference(z_pred, z_target, fs, f0)[per:-per]
-    return float(np.mean(d[-per:]) - np.mean(d[:per])), float(np.mean(d))
+    return bool(not fell and freq is not None and abs(freq - f0) < 0.05 * f0 and swing is not None
+                and swing > 0.5 * (1.0 - duty))
 
 
 # ----------------------------------------------------------------- falls
@@ -219,43 +217,59 @@ def phase_bounds(log):
 
 
 def gait_period_ticks(log, fs=hyq_log.TICK_HZ):
-    f = (log.summary or {}).get("gait", {}).get("target_freq_hz") if log.summary else None
-    f = f or contact_frequency(log["stance_pse"], log.t) or 1.6
+    f = (log.summary or {}).get("gait", {}).get("target_freq_hz") or (log.options or {}).get("freq_hz")
+    if not f:
+        raise hyq_log.LogError("%s records no trot frequency" % log.path)
     return max(int(round(fs / f)), 1)
 
 
 def trial_metrics(log, fs=hyq_log.TICK_HZ, geom=None):
-    """The summary's result fields recomputed from the log alone."""
+    """The summary's result fields recomputed from the log alone, by the definitions the C
+    side uses (the commanded trot frequency and duty from the log's options record)."""
     if log.n_ticks == 0:
         raise hyq_log.LogError("%s has no ticks" % log.path)
     t = log.t
     fell, t_fall = detect_fall(t, log["trunk_pos"], log["trunk_rpy"])
     res = {"ticks": log.n_ticks, "duration_s": float(t[-1] - t[0]) + 1.0 / fs,
            "fell": fell, "fall_time_s": t_fall, "phases": phase_bounds(log)}
+    # the commanded trot as the firmware holds it (float32); its duty from the summary
+    f0 = float(np.float32((log.options or {}).get("freq_hz") or
+                          (log.summary or {}).get("gait", {}).get("target_freq_hz") or np.nan))
+    duty = (log.summary or {}).get("gait", {}).get("duty")
+    if not np.isfinite(f0):
+        raise hyq_log.LogError("%s records no trot frequency (options freq_hz)" % log.path)
+    gait = res["gait"] = {"target_freq_hz": f0, "test_freq_hz": None, "phase_slip_max_rad": None,
+                          "phase_slip_final_rad": None, "phase_slip_slope_rad_s": None, "swing_fraction": None,
+                          "trotting": False}
     geom = geom or leg_geometry()
-    zt_all = foot_positions(log["q_target"], geom)[:, :, 2]
-    res["gait"] = {"target_freq_hz": gait_frequency(zt_all, fs), "test_freq_hz": None, "phase_drift_rad": None,
-                   "phase_lag_rad": None}
-    test = log["phase"] == 2
-    alive = t < t_fall if fell else np.ones_like(test)
     if log.has_network:
+        test = log["phase"] == 2
         y_t = log.y_target()
         R = target_range(y_t, log["phase"] == 0)
         r = instantaneous_nrmse(y_t, log["y_pred"], R)
         res["nrmse_range"] = R
         res["nrmse"] = phase_nrmse(r, log["phase"])
-        m = test & alive
-        if m.sum() > 16:
-            res["gait"]["test_freq_hz"] = gait_frequency(log["grf"][m], fs)
-            zp, zt = front_foot_heights(log, geom)
-            # LF and RF are in antiphase: take each foot's drift, then their mean.
-            per_foot = [phase_drift(zp[m, i], zt[m, i], fs) for i in range(2)]
-            if all(d is not None for d, _ in per_foot):
-                res["gait"]["phase_drift_rad"] = float(np.mean([d for d, _ in per_foot]))
-                res["gait"]["phase_lag_rad"] = float(np.mean([lag for _, lag in per_foot]))
     else:
+        t0 = (log.summary or {}).get("gait", {}).get("freq_window_start_s")
+        test = t >= (t0 if t0 is not None else 0.0)
         res["nrmse"] = {p: None for p in hyq_log.PHASES}
-        res["gait"]["test_freq_hz"] = gait_frequency(log["grf"][alive], fs)
+    grf = log["grf"]
+    gait["test_freq_hz"] = gait_frequency(grf[test], t[test], f0, fs)
+    gait["swing_fraction"] = swing_fraction(grf[test])
+    gait["trotting"] = trotting(fell, gait["test_freq_hz"], gait["swing_fraction"], f0, duty)
+    if log.has_network and np.any(test):
+        zp, zt = front_foot_heights(log, geom)
+        slip, _ = phase_slip(zp[test], zt[test], t[test], f0, fs)
+        gait.update(phase_slip_max_rad=slip["max"], phase_slip_final_rad=slip["final"],
+                    phase_slip_slope_rad_s=slip["slope"])
+        d = (log.summary or {}).get("disturbance") or {}
+        if d.get("start_s") is not None:
+            after = test & (t >= d["start_s"] + d.get("duration_s", 0.0) + LOST_GAIT_SETTLE_S)
+            f_after = gait_frequency(grf[after], t[after], f0, fs)
+            s_after = swing_fraction(grf[after])
+            tr = trotting(fell, f_after, s_after, f0, duty)
+            gait.update(after_freq_hz=f_after, after_swing_fraction=s_after,
+                        lost_gait=None if tr is None else (not fell and not tr))
     return res
 
 

@@ -89,7 +89,7 @@ def main(argv=None):
         xo = np.array(xs) + off * span
         axes[0].errorbar(xo, rate, yerr=[np.array(rate) - lo, np.array(hi) - rate], color=c, marker="o",
                          capsize=3, label=stance.upper())
-        for ax, col in zip(axes[1:], ("nrmse_test", "test_freq_hz", "phase_drift_rad")):
+        for ax, col in zip(axes[1:], ("nrmse_test", "test_freq_hz", "phase_slip_final_rad")):
             q = [np.nanpercentile([num(r[col]) for r in by[(stance, x)]] or [np.nan], [25, 50, 75]) for x in xs]
             q = np.array(q)
             ax.plot(xo, q[:, 1], color=c, marker="o", label=stance.upper())
