@@ -151,3 +151,17 @@ def test_bad_options_exit_2(fake, tmp_path, args, msg):
 def test_missing_out_is_an_error():
     r = subprocess.run(CLI + ["--stance=pse"], capture_output=True, text=True)
     assert r.returncode == 2 and "--out" in r.stderr
+
+
+def test_condition_label_and_failure_columns(fake, tmp_path):
+    out = tmp_path / "cond"
+    r = _run(fake, out, "--stance=pse,rse", "--seeds=1-3", "--condition=latency=20", "--jobs=2")
+    assert r.returncode == 0, r.stderr
+    rows = _rows(out)
+    assert {x["condition"] for x in rows} == {"latency=20"}
+    for x in rows:
+        assert x["failed"] == str(x["fell"] == "True" or x["lost_gait"] == "True")
+        assert x["phase_slip_final_rad"] != ""
+    md = (out / "summary.md").read_text()
+    assert "Failures (fell or lost the gait)" in md and "Fisher p (failures)" in md
+    assert campaign.parse_args(["--out=x", "--ctrl=%s" % fake, "--condition=a"]).condition == "a"

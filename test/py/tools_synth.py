@@ -98,7 +98,9 @@ def synth_trial(out_dir, mode="trial", stance="pse", seed=1, speed=0.0, fs=hyq_l
                "disturbance": {"start_s": delay_start, "ticks": delay_ticks if delay_start is not None else 0,
                                "duration_s": delay_duration if delay_start is not None else 0.0},
                "gait": {"target_freq_hz": freq, "duty": duty,
-                        "test_freq_hz": freq * test_freq_ratio if net else None, "phase_slip_final_rad": None},
+                        "test_freq_hz": freq * test_freq_ratio if net else None,
+                        "phase_slip_final_rad": -0.5 if net and test_freq_ratio != 1.0 else 0.0,
+                        "lost_gait": False if net else None},
                "interrupted": False, "log": hyq_log.LOG_NAME}
     options = {"mode": mode, "stance": stance, "seed": seed, "speed_m_s": speed, "hal": "ode", "freq_hz": freq}
     path = out / hyq_log.LOG_NAME

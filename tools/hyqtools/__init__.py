@@ -5,9 +5,11 @@ tool as `.venv/bin/python -m hyqtools.NAME` (each tool with a command line has
 a main(argv=None) returning its exit status).  Modules:
 
   hyq_log       read a trial log (LCM event log) into numpy; CSV export
-  hyq_metrics   gait, phase-drift and fall metrics from a log
+  hyq_metrics   gait, phase-slip and fall metrics from a log
   plot_trial    the figures of one trial
   campaign      run grids of trials in parallel, tables and figures
+  campaign_stats   failures, bootstrap intervals, Fisher's exact test (one definition)
+  campaign_report  several campaigns (conditions) in one table and one figure
   sweep_report  figures of a sweep campaign
   fault_table   one trial per fault kind, the table of docs/faults.md
   can_inspect   decode and check CAN traffic against hal/can/hyq.dbc

@@ -29,14 +29,23 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from hyqtools import firmware_params
+from hyqtools import campaign_stats, firmware_params
 from hyqtools.paths import REPO_ROOT
 
 STANCES = ("pse", "rse")
 ARM_COLORS = {"pse": "tab:green", "rse": "tab:red"}
 ARM_STYLES = {"pse": "-.", "rse": "-"}
-CSV_FIELDS = ("stance", "seed", "speed", "delay_ticks", "status", "fell", "fall_time_s", "nrmse_test",
-              "test_freq_hz", "phase_drift_rad", "returncode", "wall_s", "dir")
+CSV_FIELDS = ("condition", "stance", "seed", "speed", "delay_ticks", "status", "fell", "fall_time_s", "lost_gait",
+              "failed", "nrmse_test", "test_freq_hz", "phase_slip_max_rad", "phase_slip_final_rad",
+              "phase_slip_slope_rad_s", "net_seed", "friction_mu", "contact_stiffness_n_m", "returncode", "wall_s",
+              "dir")
+# what a trial's summary.json gives a row: column -> (object, key)
+SUMMARY_COLUMNS = {"fell": (None, "fell"), "fall_time_s": (None, "fall_time_s"), "nrmse_test": ("nrmse", "test"),
+                   "test_freq_hz": ("gait", "test_freq_hz"), "lost_gait": ("gait", "lost_gait"),
+                   "phase_slip_max_rad": ("gait", "phase_slip_max_rad"),
+                   "phase_slip_final_rad": ("gait", "phase_slip_final_rad"),
+                   "phase_slip_slope_rad_s": ("gait", "phase_slip_slope_rad_s"), "net_seed": ("world", "net_seed"),
+                   "friction_mu": ("world", "friction_mu"), "contact_stiffness_n_m": ("world", "contact_stiffness_n_m")}
 SWEEP_MIN_SEEDS = 20
 SWEEP_DEFAULT_SEEDS = "1-20"
 SWEEP_DEFAULT_DELAYS = "0,5,10,15,20,25"
@@ -92,14 +101,14 @@ def trial_dirname(stance, seed, speed, delay):
     return "%s-s%d-v%g-d%s" % (stance, seed, speed, "def" if delay is None else delay)
 
 
-def expand_grid(stances, seeds, speeds, delays, out_dir):
+def expand_grid(stances, seeds, speeds, delays, out_dir, condition=""):
     """One spec dict per trial, arms outermost so each arm's trials are contiguous."""
     specs = []
     for st in stances:
         for d in delays:
             for v in speeds:
                 for s in seeds:
-                    specs.append({"stance": st, "seed": s, "speed": v, "delay": d,
+                    specs.append({"condition": condition, "stance": st, "seed": s, "speed": v, "delay": d,
                                   "dir": str(Path(out_dir).resolve() / trial_dirname(st, s, v, d))})
     return specs
 
@@ -121,9 +130,8 @@ def run_trial(spec, cmd, timeout):
     import signal as _signal
     import subprocess as _sp
     import time as _time
-    row = {"stance": spec["stance"], "seed": spec["seed"], "speed": spec["speed"],
-           "delay_ticks": spec["delay"], "status": "crashed", "fell": None, "fall_time_s": None,
-           "nrmse_test": None, "test_freq_hz": None, "phase_drift_rad": None, "returncode": None,
+    row = {"condition": spec.get("condition", ""), "stance": spec["stance"], "seed": spec["seed"],
+           "speed": spec["speed"], "delay_ticks": spec["delay"], "status": "crashed", "returncode": None,
            "wall_s": None, "dir": spec["dir"], "error": ""}
     _os.makedirs(spec["dir"], exist_ok=True)
     t0 = _time.monotonic()
@@ -156,11 +164,11 @@ def run_trial(spec, cmd, timeout):
     if row["returncode"] != 0:
         row["error"] = ("exit status %s; " % row["returncode"]) + row["error"]
     if isinstance(summ, dict):
-        nr = summ.get("nrmse") or {}
-        gait = summ.get("gait") or {}
+        for col, (obj, key) in SUMMARY_COLUMNS.items():
+            src = summ if obj is None else (summ.get(obj) or {})
+            row[col] = src.get(key)
+        row["failed"] = bool(row.get("fell") or row.get("lost_gait")) if row.get("fell") is not None else None
         dist = summ.get("disturbance") or {}
-        row.update(fell=summ.get("fell"), fall_time_s=summ.get("fall_time_s"), nrmse_test=nr.get("test"),
-                   test_freq_hz=gait.get("test_freq_hz"), phase_drift_rad=gait.get("phase_drift_rad"))
         if row["delay_ticks"] is None:
             row["delay_ticks"] = dist.get("ticks")
         if row["returncode"] == 0:
@@ -202,7 +210,8 @@ def run_dask(jobs_list, scheduler, timeout, bar):
                 results[i] = f.result()
             except Exception as e:  # a worker died or the task raised: record, never drop
                 s = jobs_list[i][0]
-                results[i] = {"stance": s["stance"], "seed": s["seed"], "speed": s["speed"],
+                results[i] = {"condition": s.get("condition", ""), "stance": s["stance"], "seed": s["seed"],
+                              "speed": s["speed"],
                               "delay_ticks": s["delay"], "status": "crashed", "dir": s["dir"],
                               "error": "dask: %s" % e}
             bar.update(1, note=_note(results[i]))
@@ -312,6 +321,8 @@ def write_summary_md(path, rows, grid, stats):
                  "odds ratio %s, **p = %.4g**." % (f["table"], _fmt(f["odds_ratio"]), f["p_value"]))
     else:
         L.append("Fisher exact test: needs both arms (pse and rse) with completed trials.")
+    L += ["", "## Failures (fell or lost the gait) and bootstrap 95 % intervals over trials", ""]
+    L += campaign_stats.arm_table(by_arm)
     if len(grid["speeds"]) > 1:
         L += ["", "## Per speed", ""] + _arm_table(by_arm, ("speed [m/s]", lambda r: r["speed"]))
     if len(grid["delays"]) > 1:
@@ -457,6 +468,8 @@ def build_parser():
     ap.add_argument("--scheduler", help="dask scheduler address tcp://HOST:PORT (with --executor=dask)")
     ap.add_argument("--sweep", action="store_true", help="robustness study: >= 20 seeds per arm, >= 2 delays")
     ap.add_argument("--no-plots", action="store_true", help="skip nrmse.png and success_rate.png")
+    ap.add_argument("--condition", default="", metavar="NAME",
+                    help="label of this campaign's condition, recorded in results.csv (CTRL-OPTIONS after -- set it)")
     return ap
 
 
@@ -508,7 +521,7 @@ def main(argv=None):
     except OSError as e:
         sys.stderr.write("campaign: error: cannot create %s: %s\n" % (out, e))
         return 2
-    specs = expand_grid(args.stances, args.seed_list, args.speed_list, args.delay_list, out)
+    specs = expand_grid(args.stances, args.seed_list, args.speed_list, args.delay_list, out, args.condition)
     jobs_list = [(s, trial_command(args.ctrl, s, args.extra)) for s in specs]
     started = time.time()
     t0 = time.monotonic()
@@ -530,14 +543,15 @@ def main(argv=None):
     for i, r in enumerate(rows):
         if r is None:   # never ran (interrupted): recorded, not dropped
             s = specs[i]
-            rows[i] = {"stance": s["stance"], "seed": s["seed"], "speed": s["speed"], "delay_ticks": s["delay"],
-                       "status": "not_run", "dir": s["dir"], "error": "campaign interrupted"}
+            rows[i] = {"condition": args.condition, "stance": s["stance"], "seed": s["seed"], "speed": s["speed"],
+                       "delay_ticks": s["delay"], "status": "not_run", "dir": s["dir"], "error": "campaign interrupted"}
     counts = {}
     for r in rows:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
     stats = {"wall_s": round(wall, 3), "trials": len(rows),
              "trials_per_min": round(len(rows) / wall * 60.0, 3) if wall > 0 else None}
-    grid = {"stances": args.stances, "seeds": args.seed_list, "speeds": args.speed_list, "delays": args.delay_list}
+    grid = {"stances": args.stances, "seeds": args.seed_list, "speeds": args.speed_list, "delays": args.delay_list,
+            "condition": args.condition}
     write_results_csv(out / "results.csv", rows)
     f = write_summary_md(out / "summary.md", rows, grid, stats)
     if not args.no_plots and not interrupted:

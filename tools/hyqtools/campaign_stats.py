@@ -1,0 +1,117 @@
+"""The campaign's statistics, defined once (docs/experiment.md, "Metrics" and "Campaign
+statistics"): what counts as a failure, bootstrap 95 % intervals over trials, Fisher's exact
+test on failures between the arms. Used by hyqtools.campaign (summary.md) and
+hyqtools.campaign_report (several campaigns in one table).
+
+Rows are results.csv rows (strings) or the campaign's own dicts (Python values)."""
+import math
+
+import numpy as np
+
+BOOTSTRAP_RESAMPLES = 10_000
+BOOTSTRAP_SEED = 20190611      # fixed: the same rows give the same interval
+STANCES = ("pse", "rse")
+
+
+def as_bool(v):
+    """True/False from a CSV cell or a Python value; None when missing."""
+    if isinstance(v, bool) or v is None:
+        return v
+    s = str(v).strip().lower()
+    return True if s == "true" else False if s == "false" else None
+
+
+def as_float(v):
+    if v is None or v == "":
+        return None
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def completed(row):
+    return row.get("status") == "ok" and as_bool(row.get("fell")) is not None
+
+
+def failed(row):
+    """A completed trial failed when it fell or lost the gait (docs/experiment.md)."""
+    return bool(as_bool(row.get("fell")) or as_bool(row.get("lost_gait")))
+
+
+def bootstrap_ci(values, stat=np.median, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED, level=0.95):
+    """(statistic, lo, hi): the statistic of the values and its percentile bootstrap interval
+    over trials (resampled with replacement, fixed seed). (None, None, None) without values;
+    one value gives a zero-width interval."""
+    x = np.asarray([v for v in (as_float(v) for v in values) if v is not None], np.float64)
+    if x.size == 0:
+        return None, None, None
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, x.size, size=(resamples, x.size))
+    boot = stat(x[idx], axis=1)
+    a = (1.0 - level) / 2.0
+    return float(stat(x)), float(np.quantile(boot, a)), float(np.quantile(boot, 1.0 - a))
+
+
+def arm_failures(rows):
+    """(failures, completed trials, falls, lost gait) of one arm's rows."""
+    done = [r for r in rows if completed(r)]
+    return (sum(failed(r) for r in done), len(done), sum(bool(as_bool(r.get("fell"))) for r in done),
+            sum(bool(as_bool(r.get("lost_gait"))) and not as_bool(r.get("fell")) for r in done))
+
+
+def fisher_failures(rows_by_arm):
+    """Two-sided Fisher exact test, PSE vs RSE x failed vs not (completed trials):
+    {table, odds_ratio, p_value}, or None without both arms."""
+    from scipy.stats import fisher_exact
+    if not all(rows_by_arm.get(a) for a in STANCES):
+        return None
+    table = []
+    for a in STANCES:
+        f, n, _, _ = arm_failures(rows_by_arm[a])
+        table.append([f, n - f])
+    if sum(map(sum, table)) == 0:
+        return None
+    odds, p = fisher_exact(table, alternative="two-sided")
+    return {"table": table, "odds_ratio": float(odds), "p_value": float(p)}
+
+
+def fmt_ci(ci, spec="%.4g"):
+    est, lo, hi = ci
+    return "-" if est is None else (spec + " [" + spec + ", " + spec + "]") % (est, lo, hi)
+
+
+METRIC_COLUMNS = (("nrmse_test", "NRMSE test"), ("test_freq_hz", "test freq [Hz]"),
+                  ("phase_slip_final_rad", "phase slip final [rad]"))
+TABLE_HEAD = ("n", "falls", "lost gait", "failures", "Fisher p (failures)") + tuple(
+    "median %s [95 %% CI]" % name for _, name in METRIC_COLUMNS)
+
+
+def arm_summary(rows_by_arm):
+    """{arm: {n, falls, lost_gait, failures, fisher_p, <metric>: (median, lo, hi)}} over the
+    completed trials of each arm; fisher_p is the same for both arms (None without both)."""
+    f = fisher_failures(rows_by_arm)
+    out = {}
+    for arm, rows in rows_by_arm.items():
+        done = [r for r in rows if completed(r)]
+        fails, n, falls, lost = arm_failures(rows)
+        d = {"n": n, "falls": falls, "lost_gait": lost, "failures": fails, "fisher_p": f["p_value"] if f else None}
+        for col, _ in METRIC_COLUMNS:
+            d[col] = bootstrap_ci([r.get(col) for r in done])
+        out[arm] = d
+    return out
+
+
+def table_cells(d):
+    return ["%d" % d["n"], "%d" % d["falls"], "%d" % d["lost_gait"], "%d/%d" % (d["failures"], d["n"]),
+            "-" if d["fisher_p"] is None else "%.4g" % d["fisher_p"]] + [fmt_ci(d[c]) for c, _ in METRIC_COLUMNS]
+
+
+def arm_table(rows_by_arm, first=("arm",), label=lambda arm: (arm.upper(),)):
+    """Markdown lines: one row per arm (first columns from label(arm))."""
+    head = list(first) + list(TABLE_HEAD)
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for arm, d in arm_summary(rows_by_arm).items():
+        lines.append("| " + " | ".join(list(label(arm)) + table_cells(d)) + " |")
+    return lines
