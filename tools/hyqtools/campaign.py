@@ -3,7 +3,7 @@
 
   python -m hyqtools.campaign --stance=pse,rse --seeds=1-6 [--speeds=0,0.25] [--delays=K,...]
               --out=DIR [--jobs=N] [--ctrl=PATH] [--timeout=S]
-              [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [-- CTRL-OPTIONS]
+              [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [--condition=NAME] [-- CTRL-OPTIONS]
 
 Each trial runs
   CTRL --hal=ode --stance=S --seed=N --speed=V --delay-ticks=K \\
