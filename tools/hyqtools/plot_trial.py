@@ -172,8 +172,9 @@ def plot_foot_heights(log, path, seconds=10.0, geom=None):
     gait = (log.summary or {}).get("gait") or {}
     note = "foot z by FK (trunk frame) of the predicted HFE/KFE (HAA as commanded) and of the target joints"
     if gait.get("phase_slip_final_rad") is not None:
-        note += "; phase slip over the test phase: final %.2f rad, max |slip| %.2f rad" % (
-            gait["phase_slip_final_rad"], gait["phase_slip_max_rad"])
+        note += "; phase slip over the test phase: final %.2f rad" % gait["phase_slip_final_rad"]
+        if gait.get("phase_slip_max_rad") is not None:
+            note += ", max |slip| %.2f rad" % gait["phase_slip_max_rad"]
     ax.set_xlabel("time [s]")
     ax.set_ylabel("foot height in trunk frame [m]")
     ax.set_title(_title(log, "Front-foot heights, last %.0f s" % seconds))
