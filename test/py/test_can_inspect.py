@@ -194,3 +194,21 @@ def test_reads_asc_and_blf_and_plots(plain, tmp_path):
     p = subprocess.run([str(PY), "-m", "hyqtools.can_inspect", str(path), "--plot", "NOPE.X"],
                        capture_output=True, text=True)
     assert p.returncode == 2 and "NOPE.X" in p.stderr
+
+
+def test_a_node_answer_captured_before_its_sync_is_not_an_error(plain, tmp_path):
+    """Seen on a real vcan in the VM under load (4 in 86,468 frames): a node's
+    answer to SYNC(k) captured just before SYNC(k). The SYNC is still fresh
+    (it is judged against the last SYNC, not against the newest tick seen)."""
+    rows = list(plain)
+    sync = BY_NAME["SYNC"].frame_id
+    ctrl_ids = {m.frame_id for m in DB.messages if m.senders == ["CTRL"]}
+    swapped = 0
+    for i in range(len(rows) - 1):
+        if swapped < 3 and i > 200 and rows[i][1] == sync and rows[i + 1][1] not in ctrl_ids:
+            rows[i], rows[i + 1] = rows[i + 1], rows[i]
+            swapped += 1
+    assert swapped == 3
+    p, r = inspect(tmp_path, rows)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert r["errors"] == 0 and r["lost"] == 0 and r["stale"] == 0

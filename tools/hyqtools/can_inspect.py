@@ -220,7 +220,8 @@ class Inspector:
         self.mac_len = mac_length(db)
         self.key = key
         self.rate, self.fd_rate = bitrate(db), fd_bitrate(db)
-        self.tick = 0                               # the bus's clock: the last SYNC's tick
+        self.tick = 0                               # the bus's clock: the newest tick a valid frame named
+        self.sync_tick = 0                          # the last SYNC's tick
         self.tick_first = self.tick_last = None     # the SYNC ticks the capture spans
         self.syncs_seen = 0
         self.count = collections.Counter()
@@ -325,9 +326,14 @@ class Inspector:
         (and the span of ticks the capture covers)."""
         ahead = (tick - self.tick) & TICK_MASK
         if name == "SYNC":
-            if self.syncs_seen and not 0 < ahead <= MAX_TICK_GAP:
+            # Against the last SYNC, not the clock: on a real vcan a node's answer
+            # to SYNC(k) was seen captured before SYNC(k) itself (4 in 86,468
+            # frames, in the VM under load); it moved the clock to k already.
+            since_sync = (tick - self.sync_tick) & TICK_MASK
+            if self.syncs_seen and not 0 < since_sync <= MAX_TICK_GAP:
                 return False
             self.syncs_seen += 1
+            self.sync_tick = tick
             self._resolve_pending(tick)
         elif name == "ARM":
             return True                             # the controller's tick when it sent it
