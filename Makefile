@@ -110,7 +110,7 @@ ifneq ($(FLAGS_NOW),$(file < $(BUILD)/.flags))
 ifneq ($(wildcard $(BUILD)/.flags),)
 $(info build: the compiler flags changed since the last build: rebuilding the objects)
 endif
-$(shell mkdir -p $(BUILD); find $(BUILD) \( -path $(BUILD)/san -o -path $(CACHE) \) -prune -o \( -name "*.o" -o -name "*.a" \) -print | xargs -r rm -f)
+$(shell mkdir -p $(BUILD); find $(BUILD) \( -path $(BUILD)/san -o -path $(BUILD)/cache \) -prune -o \( -name "*.o" -o -name "*.a" \) -print | xargs -r rm -f)
 $(file > $(BUILD)/.flags,$(FLAGS_NOW))
 endif
 
