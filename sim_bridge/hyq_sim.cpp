@@ -45,8 +45,9 @@ constexpr double kGravity = 9.81;            /* m/s^2 */
  * stepping in place, drops, pushes: docs/simulator.md) 4-12 iterations behave
  * alike with plain Gauss-Seidel (SOR factor 1.0), while ODE's default
  * over-relaxation 1.3 collapses the standing robot below ~10 iterations.
- * The fixed per-step cost (~10 us) dominates, each iteration adds ~1.4 us. */
-constexpr int kQuickStepIterations = 6;
+ * The fixed per-step cost (~10 us) dominates, each iteration adds ~1.4 us.
+ * The iterations are a world option (quickstep_iters, default
+ * WORLD_QUICKSTEP_ITERS: the convergence study in docs/simulator.md). */
 constexpr double kQuickStepSOR = 1.0;
 constexpr double kJointERP = 0.2;
 constexpr double kJointCFM = 1e-9;
@@ -151,6 +152,7 @@ const char *config_error(const world_options_t *c)
     if (!c->urdf_path || !c->urdf_path[0]) return "no URDF path";
     if (!(c->physics_dt > 0.0) || !std::isfinite(c->physics_dt)) return "physics_dt must be > 0";
     if (c->substeps < 1) return "substeps must be >= 1";
+    if (c->quickstep_iters < 1 || c->quickstep_iters > 1000) return "quickstep_iters must be in 1..1000";
     if (!(c->grf_noise_std >= 0.0) || !std::isfinite(c->grf_noise_std)) return "grf_noise_std must be >= 0";
     if (!(c->encoder_noise_std >= 0.0) || !std::isfinite(c->encoder_noise_std))
         return "encoder_noise_std must be >= 0";
@@ -310,7 +312,7 @@ bool build_world(hyq_sim *s, std::string &err)
     dWorldSetGravity(s->world, 0, 0, -kGravity);
     dWorldSetERP(s->world, kJointERP);
     dWorldSetCFM(s->world, kJointCFM);
-    dWorldSetQuickStepNumIterations(s->world, kQuickStepIterations);
+    dWorldSetQuickStepNumIterations(s->world, (int)s->cfg.quickstep_iters);
     dWorldSetQuickStepW(s->world, kQuickStepSOR);
     dWorldSetContactSurfaceLayer(s->world, 0.0);  /* keep the contact a pure spring-damper */
     dWorldSetAutoDisableFlag(s->world, 0);
@@ -510,7 +512,7 @@ void hyq_sim_foot_pos(const hyq_sim_t *sim, int leg, double p_world[3])
 void hyq_sim_set_solver(hyq_sim_t *sim, int exact, int iterations)
 {
     sim->exact_solver = exact != 0;
-    dWorldSetQuickStepNumIterations(sim->world, iterations > 0 ? iterations : kQuickStepIterations);
+    dWorldSetQuickStepNumIterations(sim->world, iterations > 0 ? iterations : (int)sim->cfg.quickstep_iters);
 }
 
 } // extern "C"

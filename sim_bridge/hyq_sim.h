@@ -66,7 +66,7 @@ void hyq_sim_fix_trunk(hyq_sim_t *sim, int fixed);
 /* World position of a foot-sphere centre, read from the simulated lower-leg body. */
 void hyq_sim_foot_pos(const hyq_sim_t *sim, int leg, double p_world[3]);
 /* Solver choice.  exact = 0: dWorldQuickStep with `iterations` (<= 0: the
- * default, 6) -- fast; standing feet creep ~0.5 mm/s.  exact = 1: dWorldStep
+ * world option quickstep_iters) -- fast; standing feet creep ~0.5 mm/s.  exact = 1: dWorldStep
  * (direct LCP) -- no creep, about 3x slower.  See docs/simulator.md. */
 void hyq_sim_set_solver(hyq_sim_t *sim, int exact, int iterations);
 

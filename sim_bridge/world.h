@@ -19,6 +19,7 @@ typedef struct world_options {
     const char *urdf_path;        /* robot model */
     uint64_t seed;                /* sensor noise, initial-state perturbation, the world's spread */
     double physics_dt;            /* s */
+    uint64_t quickstep_iters;     /* QuickStep (projected Gauss-Seidel) iterations per physics step */
     int    substeps;              /* physics steps per control tick (HYQ_TICK_S / physics_dt) */
     double treadmill_speed;       /* belt speed [m/s], the belt moves toward -x; 0 = trotting in place */
     double grf_noise_std;         /* N, Gaussian, added to the measured GRF */
@@ -73,6 +74,9 @@ typedef struct world_options {
 #define WORLD_SPREAD_DROP_HI        0.02   /* m, drop in [0, HI] */
 #define WORLD_SPREAD_TILT_HI        0.02   /* rad, roll and pitch in [-HI, HI] */
 #define WORLD_SPREAD_VEL_HI         0.05   /* m/s, each axis in [-HI, HI] */
+/* The QuickStep iterations of the trial's world (docs/simulator.md: the
+ * convergence study that chose it). */
+#define WORLD_QUICKSTEP_ITERS 6
 
 /* The sensor models' magnitudes where a realism factor switches them on
  * (hyq_ctrl's defaults; docs/realism.md gives the sources). */
@@ -82,7 +86,7 @@ typedef struct world_options {
 #define WORLD_IMU_RATE_NOISE_ON 0.006   /* rad/s: gyro, white */
 #define WORLD_IMU_RATE_BIAS_ON  0.0035  /* rad/s: gyro bias, per trial */
 
-/* The bare simulator (test rigs): dt 0.001 s, one control tick per step call,
+/* The bare simulator (test rigs): dt 0.001 s, WORLD_QUICKSTEP_ITERS iterations, one control tick per step call,
  * 40 Hz torque loop, velocity limits on, no noise, no perturbation, no
  * treadmill, seed 1, valve watchdog 20 ms; urdf_path NULL (the caller sets it). */
 void world_options_rig(world_options_t *o);

@@ -30,6 +30,9 @@
     { "world-spread", CLI_CHOICE, &(W)->spread, 0, 0, "off|on",                                            \
       "draw the ground (friction, contact stiffness and damping), the load-cell noise and the start from "  \
       "--seed (docs/experiment.md); off: the nominal world", NULL, "world_spread", 0, NULL }
+#define WORLD_OPT_QUICKSTEP_ITERS(W)                                                                       \
+    { "quickstep-iters", CLI_UINT, &(W)->quickstep_iters, 1, 100, NULL,                                    \
+      "QuickStep solver iterations per physics step", NULL, "quickstep_iters", 0, NULL }
 #define WORLD_OPT_URDF(W)                                                                                  \
     { "urdf", CLI_STRING, &(W)->urdf_path, 0, 0, NULL, "robot model", NULL, NULL, 0,                       \
       "sim_bridge/model/hyq.urdf next to the program" }
