@@ -46,6 +46,10 @@ typedef struct {
     uint64_t ticks_degraded;      /* ticks that went on without every sensor frame */
     uint64_t ticks_silent;        /* ticks without any frame (bus up) */
     uint64_t frames_corrupted, frames_dropped, frames_duplicated, busoff_ticks, frames_replayed; /* injected */
+    /* The world's ground truth of foot slip where the backend has it (--hal=ode):
+     * horizontal slip summed over the feet while they touch the ground [m], and
+     * their summed contact time [s] (0: not known). */
+    double foot_slip_m, foot_stance_s;
 } hal_health_t;
 
 /* hal_ops_t.caps: what a backend's sensors provide beyond the DBC's frames. */

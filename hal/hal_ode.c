@@ -79,6 +79,10 @@ static int ode_health(hal_t *h, hal_health_t *out)
     hyq_sim_read(self->sim, &st);
     memset(out, 0, sizeof(*out));
     out->valve_timeouts = st.valve_timeouts;
+    for (int l = 0; l < HYQ_SIM_FEET; l++) {
+        out->foot_slip_m += st.foot_slip_m[l];
+        out->foot_stance_s += st.foot_stance_s[l];
+    }
     if (self->first_trip_tick >= 0) {
         out->faults[0].code = HYQ_FAULT_CMD_TIMEOUT;
         out->faults[0].tick = (uint32_t)self->first_trip_tick;

@@ -128,6 +128,7 @@ struct hyq_sim {
     unsigned long ode_seed = 0;
     uint64_t steps = 0;
     double grf_sum[kLegs] = {};
+    double slip_m[kLegs] = {}, stance_s[kLegs] = {};   /* foot slip ground truth, since the start */
     hyq_sim_state_t snap{};
 
     ~hyq_sim();
@@ -191,6 +192,8 @@ void take_snapshot(hyq_sim *s, int substeps_done)
         o.grf_true[l] = substeps_done > 0 ? s->grf_sum[l] / substeps_done : 0.0;
         o.grf[l] = o.grf_true[l] + s->cfg.grf_noise_std * s->rng.gauss();
         s->grf_sum[l] = 0.0;
+        o.foot_slip_m[l] = s->slip_m[l];
+        o.foot_stance_s[l] = s->stance_s[l];
     }
     dBodyID tb = s->body[0];
     const Eigen::Vector3d &com = s->model.bodies[0].com;
@@ -262,6 +265,21 @@ int add_contacts(hyq_sim *s, dGeomID g, int max_contacts, dJointFeedback *fb)
     return n;
 }
 
+/* Foot slip, ground truth: the horizontal speed of the foot sphere's lowest
+ * point relative to the surface under it (the belt moves at -treadmill_speed
+ * along x), integrated over the steps the foot touches the ground. */
+void accumulate_slip(hyq_sim *s, int l)
+{
+    const hyqsim::ShapeDesc &f = s->model.foot[l];
+    const Eigen::Vector3d c = f.pose.translation() - s->model.bodies[f.body].com;
+    dVector3 p, v;
+    dBodyGetRelPointPos(s->body[f.body], c.x(), c.y(), c.z(), p);
+    dBodyGetPointVel(s->body[f.body], p[0], p[1], p[2] - f.radius, v);
+    const double vx = v[0] + s->cfg.treadmill_speed, vy = v[1];
+    s->slip_m[l] += std::sqrt(vx * vx + vy * vy) * s->cfg.physics_dt;
+    s->stance_s[l] += s->cfg.physics_dt;
+}
+
 void physics_step(hyq_sim *s)
 {
     dJointGroupEmpty(s->contacts);
@@ -289,7 +307,10 @@ void physics_step(hyq_sim *s)
     ++s->steps;
 
     for (int l = 0; l < kLegs; ++l)
-        if (s->foot_touch[l]) s->grf_sum[l] += std::fmax(0.0, s->foot_fb[l].f1[2]);
+        if (s->foot_touch[l]) {
+            s->grf_sum[l] += std::fmax(0.0, s->foot_fb[l].f1[2]);
+            accumulate_slip(s, l);
+        }
 }
 
 dGeomID attach_geom(hyq_sim *s, dGeomID g, int body, const Eigen::Isometry3d &pose)
@@ -484,6 +505,8 @@ void hyq_sim_set_pose(hyq_sim_t *sim, const double trunk_pos[3], const double tr
     place_bodies(sim, trunk, q);
     if (sim->weld) dJointSetFixed(sim->weld);
     for (double &g : sim->grf_sum) g = 0.0;
+    for (double &d : sim->slip_m) d = 0.0;
+    for (double &d : sim->stance_s) d = 0.0;
     take_snapshot(sim, 0);
 }
 

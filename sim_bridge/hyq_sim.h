@@ -37,6 +37,9 @@ typedef struct {
     double tau_meas[HYQ_SIM_JOINTS];   /* the joint-torque sensors: tau_applied + noise [N m] */
     double imu_rpy[3];                 /* the IMU's attitude: trunk_rpy + bias + noise [rad] */
     double imu_omega[3];               /* the IMU's rate: trunk_omega + bias + noise [rad/s] */
+    double foot_slip_m[HYQ_SIM_FEET];  /* ground truth: horizontal slip of each foot on the surface under it,
+                                          integrated while it touches the ground, since the start [m] */
+    double foot_stance_s[HYQ_SIM_FEET];/* ... and the time it touched the ground [s] */
     int    valve_safe;                 /* 1 while the valve watchdog holds the joints in damping */
     uint32_t valve_timeouts;           /* how often the valve watchdog tripped */
 } hyq_sim_state_t;

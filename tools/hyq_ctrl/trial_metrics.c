@@ -76,6 +76,10 @@ static void track_grf(struct gait_window *g, double t, const float grf[HYQ_NUM_L
         g->t_start = t;
     for (int i = 0; i < HYQ_NUM_LEGS; i++) {
         g->unloaded_ticks[i] += (uint64_t)(grf[i] < CONTACT_OFF_N);
+        if (grf[i] >= CONTACT_OFF_N) {
+            g->stance_grf_sum += grf[i];
+            g->stance_ticks++;
+        }
         demod(g->acc[i], grf[i], w, t);
     }
     if (++g->n < win_len)
@@ -180,6 +184,11 @@ double metrics_swing_fraction(const struct gait_window *g)
     for (int i = 0; i < HYQ_NUM_LEGS; i++)
         sum += (double)g->unloaded_ticks[i];
     return sum / (HYQ_NUM_LEGS * (double)g->ticks);
+}
+
+double metrics_stance_grf_n(const struct gait_window *g)
+{
+    return g->stance_ticks ? g->stance_grf_sum / (double)g->stance_ticks : NAN;
 }
 
 int metrics_trotting(const trial_metrics_t *m, const struct gait_window *g, double duty)

@@ -40,6 +40,8 @@ typedef struct {
         uint32_t n;
         phase_series_t phase[HYQ_NUM_LEGS];
         uint64_t ticks, unloaded_ticks[HYQ_NUM_LEGS]; /* feet off the ground (GRF < CONTACT_OFF_N) */
+        double stance_grf_sum;    /* measured GRF summed over the ticks a foot is loaded (>= CONTACT_OFF_N) */
+        uint64_t stance_ticks;
     } test, after;
     /* Phase slip: per front foot, the phase of the network's foot height
      * minus the target's, per window inside [drift_t0, drift_t1). */
@@ -72,6 +74,8 @@ double metrics_freq_hz(const trial_metrics_t *m, const struct gait_window *g);
 /* Share of the window the feet spend unloaded (a trot with duty factor D
  * gives about 1 - D; a robot that only shifts its weight gives ~0). */
 double metrics_swing_fraction(const struct gait_window *g);
+/* Mean measured vertical GRF of a loaded foot (GRF >= CONTACT_OFF_N) in the window [N]. */
+double metrics_stance_grf_n(const struct gait_window *g);
 /* Trotting in a window: not fallen, frequency within 5 % of the target,
  * swing fraction above half of 1 - duty. */
 int metrics_trotting(const trial_metrics_t *m, const struct gait_window *g, double duty);

@@ -133,7 +133,8 @@ static void summary_world(json_out_t *j, const ctrl_options_t *o)
 /* The gait block (docs/experiment.md, "Metrics").  Trotting: the feet really
  * leave the ground (a trot of duty D leaves each foot unloaded ~(1 - D) of the
  * time) at the commanded frequency. */
-static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot, int trial_mode)
+static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_params_t *trot, int trial_mode,
+                         const hal_health_t *hh)
 {
     json_begin_object(j, "gait");
     json_number(j, "target_freq_hz", (double)trot->freq_hz);
@@ -144,6 +145,10 @@ static void summary_gait(json_out_t *j, const trial_metrics_t *m, const trot_par
     json_number(j, "phase_slip_final_rad", metrics_slip_final_rad(m));
     json_number(j, "phase_slip_slope_rad_s", metrics_slip_slope_rad_s(m));
     json_number(j, "swing_fraction", metrics_swing_fraction(&m->test));
+    json_number(j, "stance_grf_mean_n", metrics_stance_grf_n(&m->test));
+    /* Ground truth (--hal=ode): mean horizontal slip speed of a foot on the
+     * ground, over the whole trial [mm/s]; null where the backend has none. */
+    json_number(j, "foot_slip_mm_s", hh && hh->foot_stance_s > 0 ? 1e3 * hh->foot_slip_m / hh->foot_stance_s : NAN);
     json_bool(j, "trotting", metrics_trotting(m, &m->test, trot->duty));
     if (trial_mode) {
         json_number(j, "after_window_start_s", m->after.t0);
@@ -183,7 +188,8 @@ static void summary_json(json_out_t *j, trial_t *t)
     summary_controller_faults(j, &t->ctrl.safety, dt);
     hal_finish(&t->hal); /* the world stops; over the bus the nodes send their final counts */
     hal_health_t hh;
-    if (hal_health(&t->hal, &hh) == 0)
+    const int have_health = hal_health(&t->hal, &hh) == 0;
+    if (have_health)
         summary_hal_health(j, &hh, dt);
     if (t->opt->n_faults > 0) {
         hal_fault_counts_t fc;
@@ -204,7 +210,7 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_int(j, "ticks", (long long)c->delay_ticks);
     json_number(j, "duration_s", c->delay_len_ticks * dt);
     json_end_object(j);
-    summary_gait(j, m, &c->trot, c->mode == CTRL_MODE_TRIAL);
+    summary_gait(j, m, &c->trot, c->mode == CTRL_MODE_TRIAL, have_health ? &hh : NULL);
     json_string(j, "log", "trial.lcmlog");
     json_end_object(j);
 }
