@@ -11,7 +11,7 @@ import tools_synth
 from tools_synth import REPO
 
 tools_synth.ensure_lcm_types()
-from hyqtools import campaign
+from hyqtools import campaign, campaign_stats
 
 CLI = [sys.executable, "-m", "hyqtools.campaign"]
 SHORT = ["--", "--train=2", "--closing=1", "--test=2"]
@@ -57,7 +57,7 @@ def test_paper_campaign_with_crash_and_timeout(fake, tmp_path):
     """12 trials plus a crashing (seed 13) and a hanging (seed 77) one, all recorded."""
     out = tmp_path / "camp"
     seeds = "1-6,%d,%d" % (tools_synth.CRASH_SEED, tools_synth.HANG_SEED)
-    r = _run(fake, out, "--stance=pse,rse", "--seeds=" + seeds, "--delays=7", "--jobs=4", "--timeout=8")
+    r = _run(fake, out, "--stance=pse,rse", "--seeds=" + seeds, "--delays=7", "--jobs=4", "--timeout=8", "--plots")
     assert r.returncode == 0, r.stderr
     rows = _rows(out)
     assert len(rows) == 16
@@ -165,3 +165,30 @@ def test_condition_label_and_failure_columns(fake, tmp_path):
     md = (out / "summary.md").read_text()
     assert "Failures (fell or lost the gait)" in md and "Fisher p (failures)" in md
     assert campaign.parse_args(["--out=x", "--ctrl=%s" % fake, "--condition=a"]).condition == "a"
+
+
+def test_fisher_exact_matches_scipy():
+    """The campaign's own 2x2 Fisher test (no scipy import at run time) gives scipy's numbers."""
+    import itertools
+    import math
+    for a, b, c, d in itertools.product(range(0, 7), repeat=4):
+        odds, p = campaign_stats.fisher_exact([[a, b], [c, d]])
+        ref = fisher_exact([[a, b], [c, d]])
+        assert (math.isnan(odds) and math.isnan(ref[0])) or odds == ref[0], (a, b, c, d)
+        assert p == pytest.approx(ref[1], rel=1e-9, abs=1e-12), (a, b, c, d)
+    assert campaign_stats.fisher_exact([[20, 0], [0, 20]])[1] == pytest.approx(fisher_exact([[20, 0], [0, 20]])[1])
+
+
+def test_campaign_imports_no_heavy_library(tmp_path):
+    """Without --plots the campaign's run imports neither scipy nor matplotlib (fixed cost)."""
+    rows = [{"stance": st, "seed": 1, "speed": 0.0, "delay_ticks": None, "status": "ok", "fell": st == "rse",
+             "lost_gait": False, "phase_slip_final_rad": 0.0,
+             "nrmse_test": 0.1, "test_freq_hz": 1.6, "dir": str(tmp_path / st)} for st in ("pse", "rse")]
+    code = ("import sys, hyqtools.campaign as c; f = c.write_summary_md(%r, %r, "
+            "{'stances': ['pse', 'rse'], 'seeds': [1], 'speeds': [0.0], 'delays': [None]}, "
+            "{'wall_s': 1.0, 'trials_per_min': 1.0}); assert f['p_value'] == 1.0, f; "
+            "print(sorted(m for m in ('scipy', 'matplotlib') if m in sys.modules))") % (
+                str(tmp_path / "s.md"), rows)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"

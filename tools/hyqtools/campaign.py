@@ -2,7 +2,7 @@
 """Run a grid of HyQ trials (stance x seeds x speeds x delays) and tabulate them.
 
   python -m hyqtools.campaign --stance=pse,rse --seeds=1-6 [--speeds=0,0.25] [--delays=K,...]
-              --out=DIR [--jobs=N] [--ctrl=PATH] [--timeout=S]
+              --out=DIR [--jobs=N] [--ctrl=PATH] [--timeout=S] [--plots]
               [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [--condition=NAME] [-- CTRL-OPTIONS]
 
 Each trial runs
@@ -11,9 +11,11 @@ Each trial runs
 (--delay-ticks is left out, and the dir ends in -ddef, when --delays is not given).
 Outputs in DIR: results.csv (one row per trial, crashed and timed-out trials
 included), summary.md (trials that held the gait per arm, Fisher exact test,
-per-speed / per-delay breakdowns), nrmse.png (all trials, paper Fig. 6),
-success_rate.png (when the grid has several delays), campaign.json (wall time,
-throughput). --sweep is the robustness study: >= 20 seeds per arm over >= 2 delays
+per-speed / per-delay breakdowns), campaign.json (wall time, throughput); with
+--plots also nrmse.png (all trials, paper Fig. 6) and success_rate.png (when the
+grid has several delays; --sweep draws it unasked).  Without them nothing but
+the trials costs time: neither scipy nor matplotlib is imported.  --sweep is the
+robustness study: >= 20 seeds per arm over >= 2 delays
 (defaults --seeds=1-20 --delays=0,5,10,15,20,25 when those are not given).
 With the dask executor the workers must see the same file system (CTRL and DIR).
 
@@ -251,7 +253,6 @@ def arm_counts(rows):
 
 def fisher(rows_by_arm):
     """Two-sided Fisher exact test, PSE vs RSE x held vs fell (completed trials)."""
-    from scipy.stats import fisher_exact
     if not all(a in rows_by_arm for a in STANCES):
         return None
     table = []
@@ -260,7 +261,7 @@ def fisher(rows_by_arm):
         table.append([c["held"], c["completed"] - c["held"]])
     if sum(map(sum, table)) == 0:
         return None
-    odds, p = fisher_exact(table, alternative="two-sided")
+    odds, p = campaign_stats.fisher_exact(table)
     return {"table": table, "odds_ratio": float(odds), "p_value": float(p)}
 
 
@@ -467,7 +468,8 @@ def build_parser():
     ap.add_argument("--executor", choices=("local", "dask"), default="local", help="where trials run")
     ap.add_argument("--scheduler", help="dask scheduler address tcp://HOST:PORT (with --executor=dask)")
     ap.add_argument("--sweep", action="store_true", help="robustness study: >= 20 seeds per arm, >= 2 delays")
-    ap.add_argument("--no-plots", action="store_true", help="skip nrmse.png and success_rate.png")
+    ap.add_argument("--plots", action="store_true", help="also draw nrmse.png (and success_rate.png)")
+    ap.add_argument("--no-plots", action="store_true", help="no figures (the default; kept for old scripts)")
     ap.add_argument("--condition", default="", metavar="NAME",
                     help="label of this campaign's condition, recorded in results.csv (CTRL-OPTIONS after -- set it)")
     return ap
@@ -554,8 +556,9 @@ def main(argv=None):
             "condition": args.condition}
     write_results_csv(out / "results.csv", rows)
     f = write_summary_md(out / "summary.md", rows, grid, stats)
-    if not args.no_plots and not interrupted:
-        plot_nrmse_all(out / "nrmse.png", rows)
+    if (args.plots or args.sweep) and not args.no_plots and not interrupted:
+        if args.plots:
+            plot_nrmse_all(out / "nrmse.png", rows)
         if len([d for d in args.delay_list if d is not None]) > 1:
             plot_success_rate(out / "success_rate.png", rows)
     camp = dict(stats, started_unix=started, executor=args.executor, jobs=args.jobs if args.executor == "local" else None,

@@ -61,10 +61,28 @@ def arm_failures(rows):
             sum(bool(as_bool(r.get("lost_gait"))) and not as_bool(r.get("fell")) for r in done))
 
 
+def fisher_exact(table):
+    """Two-sided Fisher exact test of a 2x2 table: (sample odds ratio, p), as
+    scipy.stats.fisher_exact returns them (test_tools_campaign.py compares the
+    two), in exact integer arithmetic: the p-value sums the hypergeometric
+    probabilities of every table with the observed margins that is no more
+    likely than the observed one.  Written out because importing scipy.stats
+    alone costs ~2 s of CPU, a fifth of the 12-trial campaign (issue 12)."""
+    (a, b), (c, d) = table
+    if 0 in (a + b, c + d, a + c, b + d):
+        return float("nan"), 1.0
+    odds = a * d / (b * c) if b > 0 and c > 0 else float("inf")
+    r1, r2, c1 = a + b, c + d, a + c
+    weight = lambda x: math.comb(r1, x) * math.comb(r2, c1 - x)   # noqa: E731  (proportional to the pmf)
+    w_obs = weight(a)
+    xs = range(max(0, c1 - r2), min(r1, c1) + 1)
+    num = sum(w for w in map(weight, xs) if w <= w_obs)
+    return odds, min(1.0, num / math.comb(r1 + r2, c1))
+
+
 def fisher_failures(rows_by_arm):
     """Two-sided Fisher exact test, PSE vs RSE x failed vs not (completed trials):
     {table, odds_ratio, p_value}, or None without both arms."""
-    from scipy.stats import fisher_exact
     if not all(rows_by_arm.get(a) for a in STANCES):
         return None
     table = []
@@ -73,7 +91,7 @@ def fisher_failures(rows_by_arm):
         table.append([f, n - f])
     if sum(map(sum, table)) == 0:
         return None
-    odds, p = fisher_exact(table, alternative="two-sided")
+    odds, p = fisher_exact(table)
     return {"table": table, "odds_ratio": float(odds), "p_value": float(p)}
 
 
