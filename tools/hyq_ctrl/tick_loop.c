@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <sys/resource.h>
 
 #include "hyq_timing.h"
 #include "program.h"
@@ -36,12 +37,13 @@ static int tick_once(trial_t *t, uint64_t tick)
     hyq_sensors_t sensors;
     hyq_command_t cmd;
     uint64_t now_us = 0;
+    const double t_hal0 = wall_seconds();
     int rc = hal_read_sensors(&t->hal, &sensors, &now_us);
     if (rc != 0)
         return rc;
     const double step_t0 = wall_seconds();
     hyq_ctrl_step(&t->ctrl, &sensors, now_us, &cmd);
-    const double step_us = (wall_seconds() - step_t0) * 1e6;
+    const double step_t1 = wall_seconds(), step_us = (step_t1 - step_t0) * 1e6;
     t->step_sum_us += step_us;
     if (step_us > t->step_max_us)
         t->step_max_us = step_us;
@@ -52,6 +54,7 @@ static int tick_once(trial_t *t, uint64_t tick)
         rpy[k] = sensors.trunk_rpy[k];
     (void)hal_ground_truth(&t->hal, pos, rpy); /* -ENOTSUP over a bus: the IMU's values stay */
     const double time_s = tick * HYQ_TICK_S;
+    const double log_t0 = wall_seconds();
     hyq_tick_t rec;
     tick_record(&rec, tick, tel, &sensors, pos, rpy);
     trial_log_tick(t->log, (int64_t)llround(time_s * 1e6), &rec);
@@ -59,11 +62,25 @@ static int tick_once(trial_t *t, uint64_t tick)
         lcm_telemetry_tick(t->tele, &rec);
     if (t->rerun)
         trial_log_tick(rerun_sidecar_log(t->rerun), (int64_t)llround(time_s * 1e6), &rec);
+    const double met_t0 = wall_seconds();
     const int net_ran = c->mode == CTRL_MODE_TRIAL && tick >= c->schedule.warmup_ticks;
     const int fell = metrics_tick(&t->metrics, time_s, tel, net_ran, sensors.grf, pos, rpy);
-    if ((rc = hal_write_command(&t->hal, &cmd)) != 0)
-        return rc;
-    return fell;
+    const double hal_t1 = wall_seconds();
+    rc = hal_write_command(&t->hal, &cmd);
+    const double t_end = wall_seconds();
+    t->ctrl_s += step_t1 - step_t0;
+    t->log_s += met_t0 - log_t0;
+    t->metrics_s += hal_t1 - met_t0;
+    t->hal_s += (step_t0 - t_hal0) + (log_t0 - step_t1) + (t_end - hal_t1); /* sense, ground truth, step */
+    return rc != 0 ? rc : fell;
+}
+
+static double process_cpu_seconds(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) != 0)
+        return NAN;
+    return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
 static void show_progress(progress_t *p, const trial_t *t, uint64_t tick, uint64_t total_ticks)
@@ -83,6 +100,7 @@ void trial_run(trial_t *t)
     progress_t prog;
     progress_init(&prog, t->opt->quiet);
     pacer_start(&t->pacer, HYQ_TICK_S);
+    const double cpu0 = process_cpu_seconds();
     uint64_t tick = 0;
     for (; tick < total_ticks && !program_stop_signal(); tick++) {
         const int rc = tick_once(t, tick);
@@ -102,4 +120,5 @@ void trial_run(trial_t *t)
     progress_end(&prog);
     t->ticks = tick;
     t->wall_s = wall_seconds() - prog.start_wall;
+    t->cpu_s = process_cpu_seconds() - cpu0;
 }

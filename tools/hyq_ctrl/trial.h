@@ -37,6 +37,12 @@ typedef struct {
     int hal_error;                    /* the HAL's -errno that stopped the loop, 0 = none */
     double wall_s;                    /* the loop's wall time */
     double step_sum_us, step_max_us;  /* hyq_ctrl_step alone, wall clock */
+    /* Where the loop's wall time went (summary.json "time_shares"): the
+     * HAL (for --hal=ode the simulator: sensing, physics steps), the
+     * controller step, the trial log (record, encode, write, live LCM), the
+     * metrics.  Monotonic clock around each part of every tick (~20 ns a read). */
+    double hal_s, ctrl_s, log_s, metrics_s;
+    double cpu_s;                     /* the process's CPU time in the loop (user + system) */
     uint64_t overruns;                /* steps longer than a whole tick */
     pacer_t pacer;                    /* --realtime */
     char json[16384];                 /* the options record, then the summary */

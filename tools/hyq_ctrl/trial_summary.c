@@ -172,6 +172,20 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_int(j, "ticks", (long long)t->ticks);
     json_number(j, "wall_s", wall);
     json_number(j, "realtime_factor", wall > 0 ? sim_s / wall : NAN);
+    /* The same on the process's CPU time: what one core gives, less sensitive
+     * to a loaded machine than the wall clock. */
+    json_number(j, "cpu_s", t->cpu_s);
+    json_number(j, "realtime_factor_cpu", t->cpu_s > 0 ? sim_s / t->cpu_s : NAN);
+    json_begin_object(j, "time_shares"); /* of the loop's wall time; "other": the loop itself, progress */
+    const double parts[4] = { t->hal_s, t->ctrl_s, t->log_s, t->metrics_s };
+    const char *names[4] = { "hal_physics", "controller", "logging", "metrics" };
+    double rest = wall;
+    for (int k = 0; k < 4; k++) {
+        json_number(j, names[k], wall > 0 ? parts[k] / wall : NAN);
+        rest -= parts[k];
+    }
+    json_number(j, "other", wall > 0 ? rest / wall : NAN);
+    json_end_object(j);
     /* Controller compute per tick (wall clock, hyq_ctrl_step alone). */
     json_number(j, "tick_time_mean_us", t->ticks ? t->step_sum_us / (double)t->ticks : NAN);
     json_number(j, "tick_time_max_us", t->step_max_us);
