@@ -169,7 +169,14 @@ run-san-tests: $(SAN_TESTS)
 	    UBSAN_OPTIONS=print_stacktrace=1 $$t; done
 
 # ---------------------------------------------------------------- benchmarks (test/bench/bench.mk)
-bench: sim $(BENCH_TARGETS)
+# One run, one build/bench.json: the figures of an earlier run are deleted
+# first, the machine's load is read before and after.
+bench: sim
+	@rm -rf $(BUILD)/bench $(BUILD)/bench.json; mkdir -p $(BUILD)/bench
+	@python3 test/bench/bench_machine.py start > $(BUILD)/bench-start.json
+	@$(MAKE) --no-print-directory $(BENCH_TARGETS)
+	@python3 test/bench/bench_machine.py end $(BUILD)/bench-start.json > $(BUILD)/bench/machine.json
+	@rm -f $(BUILD)/bench-start.json
 	@python3 tools/hyqtools/merge_json.py $(BUILD)/bench.json $(BUILD)/bench/*.json
 
 # clean: what the build made; build/cache (pip's wheels, the VM's kernel and
