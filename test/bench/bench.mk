@@ -2,10 +2,12 @@
 # one JSON object into build/bench/, merged into build/bench.json.  Timing
 # lives here, never in a test's pass/fail.
 ## Benchmarks (timing lives here, never in a test's pass/fail; measured on the shared machine)
-##   make bench         every bench-* below; merged into build/bench.json      ~4-5 min
+##   make bench         every bench-* below, from scratch: one build/bench.json with the
+##                      machine (CPU model, load before/after)                   ~5 min
 ##   make bench-ctrl    one controller tick on the host                        ~5 s
 ##   make bench-ctrl-icount  instructions per tick kind on the host (callgrind)
-##   make bench-trial   a 180 s target trot, a full trial, the campaign's throughput  ~1 min
+##   make bench-trial   a 180 s target trot, a full trial (time shares), the 12-trial campaign,
+##                      the campaign on Dask with 1 and 2 workers                 ~1.5 min
 ##   make bench-sim     the simulator alone (180 s of standing)                ~15 s
 ##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
 ##   make bench-can     what the bus costs per trial, the bus-load budget      ~30 s
@@ -30,15 +32,20 @@ bench-ctrl-icount: $(BUILD)/bench_bin/bench_ctrl
 	python3 test/bench/ctrl_icount.py $< > $(BUILD)/bench/ctrl_icount.json
 	@cat $(BUILD)/bench/ctrl_icount.json
 
-# A 180 s target trot and a full 180 s trial, as a user runs them, and the
-# campaign's throughput (4 full trials on 2 workers).
+# A 180 s target trot and a full 180 s trial, as a user runs them (their
+# summary.json: wall and CPU real-time factors, the loop's time shares), the
+# 12-trial campaign on the local pool (2 jobs), and the campaign on Dask with a
+# real scheduler and 1, then 2 worker processes (test/bench/bench_dask.py).
 bench-trial: hyq_ctrl $(VENV)/.ok
 	@mkdir -p $(BUILD)/bench
 	./hyq_ctrl --hal=ode --mode=target --duration=180 --seed=1 --out=$(BUILD)/bench/target --no-plots --quiet
 	./hyq_ctrl --hal=ode --seed=1 --out=$(BUILD)/bench/trial --no-plots --quiet
-	rm -rf $(BUILD)/bench/campaign
-	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-2 --jobs=2 --no-plots --out=$(BUILD)/bench/campaign > /dev/null
-	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign > $(BUILD)/bench/trial.json
+	rm -rf $(BUILD)/bench/campaign $(BUILD)/bench/dask
+	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-6 --jobs=2 --out=$(BUILD)/bench/campaign > /dev/null
+	$(PY) test/bench/bench_dask.py $(BUILD)/bench/dask 1-4 > $(BUILD)/bench/dask.json.tmp
+	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign \
+	    $(BUILD)/bench/dask.json.tmp > $(BUILD)/bench/trial.json
+	@rm -f $(BUILD)/bench/dask.json.tmp
 	@cat $(BUILD)/bench/trial.json
 BENCH_TARGETS := bench-ctrl bench-ctrl-icount bench-trial
 
