@@ -123,11 +123,22 @@ def compare_cell(cand, ref):
     return out
 
 
+def noise_cell(a, b):
+    """The same medians between two disjoint seed sets of one setting (the
+    reference's odd and even seeds): how far medians move by the seeds alone.
+    Shown beside the table; not part of the decision."""
+    out = {}
+    for key in ["nrmse_" + p for p in PHASES] + ["test_freq_hz", "phase_drift_rad", "stance_grf_n", "foot_slip_mm_s"]:
+        x, y = median(r.get(key) for r in a), median(r.get(key) for r in b)
+        out[key] = None if x is None or y is None else x - y
+    return out
+
+
 def _f(x, spec):
     return "-" if x is None else spec % x
 
 
-def table_md(settings, cells, cpu):
+def table_md(settings, cells, noise, cpu):
     head = ("| setting | arm | speed | fell (ref) | fall same | NRMSE train / closing / test (ref) | "
             "freq Hz (ref) | drift rad (ref) | stance GRF N (ref) | slip mm/s (ref) | pass |")
     L = [head, "|" + "---|" * (head.count("|") - 1)]
@@ -145,7 +156,18 @@ def table_md(settings, cells, cpu):
                 _f(c.get("foot_slip_mm_s"), "%.2f"), _f(c.get("foot_slip_mm_s_ref"), "%.2f"),
                 "yes" if c["pass"] else "no: " + ", ".join(fails)))
     L.append("")
-    L.append("CPU per trial (median wall of one trial on one core, this run): " + ", ".join(
+    L.append("Seeds alone (the reference, odd minus even seeds; not part of the decision):")
+    L.append("")
+    L.append("| arm | speed | NRMSE train / closing / test | freq Hz | drift rad | stance GRF N | slip mm/s |")
+    L.append("|---|---|---|---|---|---|---|")
+    for key, c in noise.items():
+        arm, speed = key.split("@")
+        L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            arm.upper(), speed, " / ".join(_f(c["nrmse_" + p], "%+.4f") for p in PHASES),
+            _f(c["test_freq_hz"], "%+.3f"), _f(c["phase_drift_rad"], "%+.3f"), _f(c["stance_grf_n"], "%+.1f"),
+            _f(c["foot_slip_mm_s"], "%+.2f")))
+    L.append("")
+    L.append("Wall per trial (median over the setting's trials, jobs in parallel on this machine): " + ", ".join(
         "%s %.2f s" % (k, v) for k, v in cpu.items()))
     return "\n".join(L) + "\n"
 
@@ -225,14 +247,19 @@ def main(argv=None):
                 sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
                 cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(dt, it)), sel(ref))
         verdict[name] = all(c["pass"] for c in cells[name].values())
+    noise = {}
+    for st in stances:
+        for v in speeds:
+            cell = [r for r in ref if r["stance"] == st and r["speed"] == v]
+            noise["%s@%g" % (st, v)] = noise_cell([r for r in cell if r["seed"] % 2], [r for r in cell if not r["seed"] % 2])
     passing = [n for n, ok in verdict.items() if ok]
     cheapest = min(passing, key=lambda n: cpu[n]) if passing else None
-    table = table_md(settings, cells, cpu)
+    table = table_md(settings, cells, noise, cpu)
     (out / "table.md").write_text(table)
     (out / "study.json").write_text(json.dumps({
         "settings": settings, "reference": setting_name(*settings[0]), "seeds": seeds, "stances": stances,
         "speeds": speeds, "extra_args": extra, "wall_s": round(wall, 1), "trials": len(rows),
-        "cpu_per_trial_s": cpu, "cells": cells, "pass": verdict, "cheapest_passing": cheapest,
+        "cpu_per_trial_s": cpu, "cells": cells, "seed_noise": noise, "pass": verdict, "cheapest_passing": cheapest,
         "tolerances": {"fall_same_min": TOL_FALL_SAME_MIN, "nrmse_rel": TOL_NRMSE_REL, "freq_hz": TOL_FREQ_HZ,
                        "drift_rad": TOL_DRIFT_RAD, "grf_rel": TOL_GRF_REL, "slip_rel": TOL_SLIP_REL,
                        "slip_abs_mm_s": TOL_SLIP_ABS}}, indent=1))
