@@ -168,3 +168,22 @@ def test_signal_ends_the_trial_cleanly(tmp_path, sig):
     assert s["interrupted"] is True and 0 < s["ticks"] < 600 * HZ
     log = hyq_log.read_log(out / "trial.lcmlog")
     assert log.complete and log.n_ticks == s["ticks"]
+
+
+def test_physics_options_and_the_outcomes_the_physics_study_reads(tmp_path):
+    """--quickstep-iters reaches the solver and the record; summary.json carries foot slip,
+    stance GRF, the CPU-time real-time factor and the loop's time shares."""
+    args = ["--train=3", "--closing=1", "--test=2", "--delay-at=4.5", "--delay-for=0.2"]
+    a_dir, a = trial(tmp_path, "a", *args)
+    b_dir, b = trial(tmp_path, "b", "--quickstep-iters=4", *args)
+    assert a["quickstep_iters"] == 6 and b["quickstep_iters"] == 4
+    assert a["nrmse"]["test"] != b["nrmse"]["test"]            # another solver, another trial
+    for s in (a, b):
+        g = s["gait"]
+        assert 0.0 < g["foot_slip_mm_s"] < 200.0
+        assert 200.0 < g["stance_grf_mean_n"] < 600.0          # a quarter to half of 850 N per foot
+        assert s["realtime_factor_cpu"] > 0 and s["cpu_s"] > 0
+        shares = s["time_shares"]
+        assert set(shares) == {"hal_physics", "controller", "logging", "metrics", "other"}
+        assert sum(shares.values()) == pytest.approx(1.0)
+        assert shares["hal_physics"] > shares["logging"] and shares["hal_physics"] > 0.3

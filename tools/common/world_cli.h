@@ -24,7 +24,7 @@
       "grf_noise_n", 0, NULL }
 #define WORLD_OPT_PHYSICS_DT(W)                                                                            \
     { "physics-dt", CLI_DOUBLE, &(W)->physics_dt, 1e-4, HYQ_TICK_S, NULL,                                 \
-      "physics step [s], must divide the control tick", NULL, "physics_dt", 0, NULL }
+      "physics step [s], must divide the control tick", NULL, "physics_dt", 1, NULL }
 /* The index is world_options_t.spread: off 0, on 1. */
 #define WORLD_OPT_SPREAD(W)                                                                                \
     { "world-spread", CLI_CHOICE, &(W)->spread, 0, 0, "off|on",                                            \
@@ -32,7 +32,7 @@
       "--seed (docs/experiment.md); off: the nominal world", NULL, "world_spread", 0, NULL }
 #define WORLD_OPT_QUICKSTEP_ITERS(W)                                                                       \
     { "quickstep-iters", CLI_UINT, &(W)->quickstep_iters, 1, 100, NULL,                                    \
-      "QuickStep solver iterations per physics step", NULL, "quickstep_iters", 0, NULL }
+      "QuickStep solver iterations per physics step", NULL, "quickstep_iters", 1, NULL }
 #define WORLD_OPT_URDF(W)                                                                                  \
     { "urdf", CLI_STRING, &(W)->urdf_path, 0, 0, NULL, "robot model", NULL, NULL, 0,                       \
       "sim_bridge/model/hyq.urdf next to the program" }

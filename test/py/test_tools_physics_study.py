@@ -1,0 +1,66 @@
+"""hyqtools.physics_study against a fake trial program whose outcomes depend on the physics options."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from hyqtools import physics_study as ps
+
+FAKE = r'''#!%s
+import argparse, json, os
+ap = argparse.ArgumentParser()
+for o in ("--hal", "--stance", "--out", "--physics-dt", "--quickstep-iters", "--seed", "--speed"):
+    ap.add_argument(o)
+ap.add_argument("--no-plots", action="store_true")
+ap.add_argument("--quiet", action="store_true")
+a = ap.parse_args()
+dt, it, seed = float(a.physics_dt), int(a.quickstep_iters), int(a.seed)
+bad = dt == 0.002 and it == 4            # this setting's NRMSE is 20 %% worse
+fell = a.stance == "rse" and seed == 3 and dt == 0.002 and it == 6   # one seed of 4 falls
+os.makedirs(a.out, exist_ok=True)
+s = {"fell": fell, "fall_time_s": 170.0 if fell else None, "interrupted": False,
+     "nrmse": {"train": 0.03, "closing": 0.04, "test": (0.05 + 0.001 * seed) * (1.2 if bad else 1.0)},
+     "gait": {"test_freq_hz": 1.6, "phase_drift_rad": 0.01, "stance_grf_mean_n": 350.0, "foot_slip_mm_s": 10.0}}
+json.dump(s, open(os.path.join(a.out, "summary.json"), "w"))
+'''
+
+
+def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
+    fake = tmp_path / "fake_ctrl"
+    fake.write_text(FAKE % sys.executable)
+    fake.chmod(0o755)
+    out = tmp_path / "study"
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % out, "--ctrl=%s" % fake,
+                        "--settings=0.0005:10,0.001:6,0.002:6,0.002:4", "--seeds=1-4", "--stance=pse,rse",
+                        "--speeds=0", "--jobs=2"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    st = json.loads((out / "study.json").read_text())
+    assert st["trials"] == 4 * 2 * 4
+    assert st["pass"] == {"dt1ms-it6": True, "dt2ms-it6": False, "dt2ms-it4": False}
+    # 2 ms / 6: one RSE seed of 4 falls where the reference did not (3/4 same < 95 %)
+    rse = st["cells"]["dt2ms-it6"]["rse@0"]
+    assert rse["fall_same"] == 3 and not rse["checks"]["fall"] and rse["checks"]["nrmse_test"]
+    assert not st["cells"]["dt2ms-it4"]["pse@0"]["checks"]["nrmse_test"]
+    assert st["cheapest_passing"] == "dt1ms-it6"
+    assert "| dt2ms-it4 | PSE | 0 |" in (out / "table.md").read_text()
+
+
+def test_compare_cell_tolerances():
+    ref = [{"seed": s, "fell": False, "nrmse_test": 0.1, "test_freq_hz": 1.6, "phase_drift_rad": 0.0,
+            "stance_grf_n": 350.0, "foot_slip_mm_s": 2.0} for s in range(20)]
+    near = [dict(r, nrmse_test=0.109, test_freq_hz=1.609, stance_grf_n=367.0, foot_slip_mm_s=2.9) for r in ref]
+    c = ps.compare_cell(near, ref)
+    assert c["pass"], c["checks"]
+    far = [dict(r, test_freq_hz=1.611) for r in ref]
+    assert not ps.compare_cell(far, ref)["checks"]["test_freq_hz"]
+    one_fell = [dict(r, fell=r["seed"] == 0) for r in ref]           # 19/20 the same: still within
+    assert ps.compare_cell(one_fell, ref)["checks"]["fall"]
+    two_fell = [dict(r, fell=r["seed"] < 2) for r in ref]
+    assert not ps.compare_cell(two_fell, ref)["checks"]["fall"]
+
+
+def test_bad_settings_exit_2(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % tmp_path,
+                        "--settings=0.001"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "DT:ITERS" in r.stderr
