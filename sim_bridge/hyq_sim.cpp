@@ -251,9 +251,15 @@ void setup_surface(const hyq_sim *s, dContact &c)
     }
 }
 
-/* Up to max_contacts contacts between a robot geom and the ground. */
+/* Up to max_contacts contacts between a robot geom and the ground.  A geom
+ * whose bounding box is above the ground cannot touch it: dCollide (which
+ * would find nothing) is skipped -- the shanks and the trunk box almost
+ * always, as they only touch in a fall. */
 int add_contacts(hyq_sim *s, dGeomID g, int max_contacts, dJointFeedback *fb)
 {
+    dReal aabb[6];
+    dGeomGetAABB(g, aabb);
+    if (aabb[4] > 0.0) return 0;   /* min z */
     dContact c[kTrunkContacts];
     int n = dCollide(g, s->ground, max_contacts, &c[0].geom, sizeof(dContact));
     for (int i = 0; i < n; ++i) {
