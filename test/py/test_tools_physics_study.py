@@ -21,7 +21,7 @@ fell = a.stance == "rse" and seed == 3 and dt == 0.002 and it == 6   # one seed 
 os.makedirs(a.out, exist_ok=True)
 s = {"fell": fell, "fall_time_s": 170.0 if fell else None, "interrupted": False,
      "nrmse": {"train": 0.03, "closing": 0.04, "test": (0.05 + 0.001 * seed) * (1.2 if bad else 1.0)},
-     "gait": {"test_freq_hz": 1.6, "phase_drift_rad": 0.01, "stance_grf_mean_n": 350.0, "foot_slip_mm_s": 10.0}}
+     "gait": {"test_freq_hz": 1.6, "phase_slip_final_rad": 0.01, "stance_grf_mean_n": 350.0, "foot_slip_mm_s": 10.0}}
 json.dump(s, open(os.path.join(a.out, "summary.json"), "w"))
 '''
 
@@ -47,7 +47,7 @@ def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
 
 
 def test_compare_cell_tolerances():
-    ref = [{"seed": s, "fell": False, "nrmse_test": 0.1, "test_freq_hz": 1.6, "phase_drift_rad": 0.0,
+    ref = [{"seed": s, "fell": False, "nrmse_test": 0.1, "test_freq_hz": 1.6, "phase_slip_final_rad": 0.0,
             "stance_grf_n": 350.0, "foot_slip_mm_s": 2.0} for s in range(20)]
     near = [dict(r, nrmse_test=0.109, test_freq_hz=1.609, stance_grf_n=367.0, foot_slip_mm_s=2.9) for r in ref]
     c = ps.compare_cell(near, ref)

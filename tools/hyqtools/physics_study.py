@@ -40,7 +40,7 @@ TOL_SLIP_REL, TOL_SLIP_ABS = 0.25, 1.0   # |median foot slip - reference| < max(
 
 PHASES = ("train", "closing", "test")
 FIELDS = ("dt", "iters", "stance", "speed", "seed", "status", "fell", "fall_time_s",
-          "nrmse_train", "nrmse_closing", "nrmse_test", "test_freq_hz", "phase_drift_rad",
+          "nrmse_train", "nrmse_closing", "nrmse_test", "test_freq_hz", "phase_slip_final_rad",
           "stance_grf_n", "foot_slip_mm_s", "wall_s", "dir")
 
 
@@ -76,7 +76,7 @@ def read_row(spec, base):
     nr, gait = s.get("nrmse") or {}, s.get("gait") or {}
     for p in PHASES:
         row["nrmse_" + p] = nr.get(p)
-    row.update(test_freq_hz=gait.get("test_freq_hz"), phase_drift_rad=gait.get("phase_drift_rad"),
+    row.update(test_freq_hz=gait.get("test_freq_hz"), phase_slip_final_rad=gait.get("phase_slip_final_rad"),
                stance_grf_n=gait.get("stance_grf_mean_n"), foot_slip_mm_s=gait.get("foot_slip_mm_s"))
     return row
 
@@ -115,7 +115,7 @@ def compare_cell(cand, ref):
     for p in PHASES:
         rel("nrmse_" + p, TOL_NRMSE_REL)
     rel("test_freq_hz", 0.0, TOL_FREQ_HZ)
-    rel("phase_drift_rad", 0.0, TOL_DRIFT_RAD)
+    rel("phase_slip_final_rad", 0.0, TOL_DRIFT_RAD)
     rel("stance_grf_n", TOL_GRF_REL)
     rel("foot_slip_mm_s", TOL_SLIP_REL, TOL_SLIP_ABS)
     out["checks"] = checks
@@ -128,7 +128,7 @@ def noise_cell(a, b):
     reference's odd and even seeds): how far medians move by the seeds alone.
     Shown beside the table; not part of the decision."""
     out = {}
-    for key in ["nrmse_" + p for p in PHASES] + ["test_freq_hz", "phase_drift_rad", "stance_grf_n", "foot_slip_mm_s"]:
+    for key in ["nrmse_" + p for p in PHASES] + ["test_freq_hz", "phase_slip_final_rad", "stance_grf_n", "foot_slip_mm_s"]:
         x, y = median(r.get(key) for r in a), median(r.get(key) for r in b)
         out[key] = None if x is None or y is None else x - y
     return out
@@ -140,7 +140,7 @@ def _f(x, spec):
 
 def table_md(settings, cells, noise, cpu):
     head = ("| setting | arm | speed | fell (ref) | fall same | NRMSE train / closing / test (ref) | "
-            "freq Hz (ref) | drift rad (ref) | stance GRF N (ref) | slip mm/s (ref) | pass |")
+            "freq Hz (ref) | phase slip rad (ref) | stance GRF N (ref) | slip mm/s (ref) | pass |")
     L = [head, "|" + "---|" * (head.count("|") - 1)]
     for (dt, it) in settings[1:]:
         for key, c in cells[setting_name(dt, it)].items():
@@ -151,20 +151,20 @@ def table_md(settings, cells, noise, cpu):
                 " / ".join(_f(c.get("nrmse_" + p), "%.4f") for p in PHASES),
                 " / ".join(_f(c.get("nrmse_" + p + "_ref"), "%.4f") for p in PHASES),
                 _f(c.get("test_freq_hz"), "%.3f"), _f(c.get("test_freq_hz_ref"), "%.3f"),
-                _f(c.get("phase_drift_rad"), "%.3f"), _f(c.get("phase_drift_rad_ref"), "%.3f"),
+                _f(c.get("phase_slip_final_rad"), "%.3f"), _f(c.get("phase_slip_final_rad_ref"), "%.3f"),
                 _f(c.get("stance_grf_n"), "%.1f"), _f(c.get("stance_grf_n_ref"), "%.1f"),
                 _f(c.get("foot_slip_mm_s"), "%.2f"), _f(c.get("foot_slip_mm_s_ref"), "%.2f"),
                 "yes" if c["pass"] else "no: " + ", ".join(fails)))
     L.append("")
     L.append("Seeds alone (the reference, odd minus even seeds; not part of the decision):")
     L.append("")
-    L.append("| arm | speed | NRMSE train / closing / test | freq Hz | drift rad | stance GRF N | slip mm/s |")
+    L.append("| arm | speed | NRMSE train / closing / test | freq Hz | phase slip rad | stance GRF N | slip mm/s |")
     L.append("|---|---|---|---|---|---|---|")
     for key, c in noise.items():
         arm, speed = key.split("@")
         L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
             arm.upper(), speed, " / ".join(_f(c["nrmse_" + p], "%+.4f") for p in PHASES),
-            _f(c["test_freq_hz"], "%+.3f"), _f(c["phase_drift_rad"], "%+.3f"), _f(c["stance_grf_n"], "%+.1f"),
+            _f(c["test_freq_hz"], "%+.3f"), _f(c["phase_slip_final_rad"], "%+.3f"), _f(c["stance_grf_n"], "%+.1f"),
             _f(c["foot_slip_mm_s"], "%+.2f")))
     L.append("")
     L.append("Wall per trial (median over the setting's trials, jobs in parallel on this machine): " + ", ".join(
