@@ -45,8 +45,9 @@ constexpr double kGravity = 9.81;            /* m/s^2 */
  * stepping in place, drops, pushes: docs/simulator.md) 4-12 iterations behave
  * alike with plain Gauss-Seidel (SOR factor 1.0), while ODE's default
  * over-relaxation 1.3 collapses the standing robot below ~10 iterations.
- * The fixed per-step cost (~10 us) dominates, each iteration adds ~1.4 us. */
-constexpr int kQuickStepIterations = 6;
+ * The fixed per-step cost (~10 us) dominates, each iteration adds ~1.4 us.
+ * The iterations are a world option (quickstep_iters, default
+ * WORLD_QUICKSTEP_ITERS: the convergence study in docs/simulator.md). */
 constexpr double kQuickStepSOR = 1.0;
 constexpr double kJointERP = 0.2;
 constexpr double kJointCFM = 1e-9;
@@ -127,6 +128,7 @@ struct hyq_sim {
     unsigned long ode_seed = 0;
     uint64_t steps = 0;
     double grf_sum[kLegs] = {};
+    double slip_m[kLegs] = {}, stance_s[kLegs] = {};   /* foot slip ground truth, since the start */
     hyq_sim_state_t snap{};
 
     ~hyq_sim();
@@ -151,6 +153,7 @@ const char *config_error(const world_options_t *c)
     if (!c->urdf_path || !c->urdf_path[0]) return "no URDF path";
     if (!(c->physics_dt > 0.0) || !std::isfinite(c->physics_dt)) return "physics_dt must be > 0";
     if (c->substeps < 1) return "substeps must be >= 1";
+    if (c->quickstep_iters < 1 || c->quickstep_iters > 1000) return "quickstep_iters must be in 1..1000";
     if (!(c->grf_noise_std >= 0.0) || !std::isfinite(c->grf_noise_std)) return "grf_noise_std must be >= 0";
     if (!(c->encoder_noise_std >= 0.0) || !std::isfinite(c->encoder_noise_std))
         return "encoder_noise_std must be >= 0";
@@ -189,6 +192,8 @@ void take_snapshot(hyq_sim *s, int substeps_done)
         o.grf_true[l] = substeps_done > 0 ? s->grf_sum[l] / substeps_done : 0.0;
         o.grf[l] = o.grf_true[l] + s->cfg.grf_noise_std * s->rng.gauss();
         s->grf_sum[l] = 0.0;
+        o.foot_slip_m[l] = s->slip_m[l];
+        o.foot_stance_s[l] = s->stance_s[l];
     }
     dBodyID tb = s->body[0];
     const Eigen::Vector3d &com = s->model.bodies[0].com;
@@ -246,9 +251,15 @@ void setup_surface(const hyq_sim *s, dContact &c)
     }
 }
 
-/* Up to max_contacts contacts between a robot geom and the ground. */
+/* Up to max_contacts contacts between a robot geom and the ground.  A geom
+ * whose bounding box is above the ground cannot touch it: dCollide (which
+ * would find nothing) is skipped -- the shanks and the trunk box almost
+ * always, as they only touch in a fall. */
 int add_contacts(hyq_sim *s, dGeomID g, int max_contacts, dJointFeedback *fb)
 {
+    dReal aabb[6];
+    dGeomGetAABB(g, aabb);
+    if (aabb[4] > 0.0) return 0;   /* min z */
     dContact c[kTrunkContacts];
     int n = dCollide(g, s->ground, max_contacts, &c[0].geom, sizeof(dContact));
     for (int i = 0; i < n; ++i) {
@@ -258,6 +269,21 @@ int add_contacts(hyq_sim *s, dGeomID g, int max_contacts, dJointFeedback *fb)
         if (fb) dJointSetFeedback(j, fb);
     }
     return n;
+}
+
+/* Foot slip, ground truth: the horizontal speed of the foot sphere's lowest
+ * point relative to the surface under it (the belt moves at -treadmill_speed
+ * along x), integrated over the steps the foot touches the ground. */
+void accumulate_slip(hyq_sim *s, int l)
+{
+    const hyqsim::ShapeDesc &f = s->model.foot[l];
+    const Eigen::Vector3d c = f.pose.translation() - s->model.bodies[f.body].com;
+    dVector3 p, v;
+    dBodyGetRelPointPos(s->body[f.body], c.x(), c.y(), c.z(), p);
+    dBodyGetPointVel(s->body[f.body], p[0], p[1], p[2] - f.radius, v);
+    const double vx = v[0] + s->cfg.treadmill_speed, vy = v[1];
+    s->slip_m[l] += std::sqrt(vx * vx + vy * vy) * s->cfg.physics_dt;
+    s->stance_s[l] += s->cfg.physics_dt;
 }
 
 void physics_step(hyq_sim *s)
@@ -287,7 +313,10 @@ void physics_step(hyq_sim *s)
     ++s->steps;
 
     for (int l = 0; l < kLegs; ++l)
-        if (s->foot_touch[l]) s->grf_sum[l] += std::fmax(0.0, s->foot_fb[l].f1[2]);
+        if (s->foot_touch[l]) {
+            s->grf_sum[l] += std::fmax(0.0, s->foot_fb[l].f1[2]);
+            accumulate_slip(s, l);
+        }
 }
 
 dGeomID attach_geom(hyq_sim *s, dGeomID g, int body, const Eigen::Isometry3d &pose)
@@ -310,7 +339,7 @@ bool build_world(hyq_sim *s, std::string &err)
     dWorldSetGravity(s->world, 0, 0, -kGravity);
     dWorldSetERP(s->world, kJointERP);
     dWorldSetCFM(s->world, kJointCFM);
-    dWorldSetQuickStepNumIterations(s->world, kQuickStepIterations);
+    dWorldSetQuickStepNumIterations(s->world, (int)s->cfg.quickstep_iters);
     dWorldSetQuickStepW(s->world, kQuickStepSOR);
     dWorldSetContactSurfaceLayer(s->world, 0.0);  /* keep the contact a pure spring-damper */
     dWorldSetAutoDisableFlag(s->world, 0);
@@ -482,6 +511,8 @@ void hyq_sim_set_pose(hyq_sim_t *sim, const double trunk_pos[3], const double tr
     place_bodies(sim, trunk, q);
     if (sim->weld) dJointSetFixed(sim->weld);
     for (double &g : sim->grf_sum) g = 0.0;
+    for (double &d : sim->slip_m) d = 0.0;
+    for (double &d : sim->stance_s) d = 0.0;
     take_snapshot(sim, 0);
 }
 
@@ -510,7 +541,7 @@ void hyq_sim_foot_pos(const hyq_sim_t *sim, int leg, double p_world[3])
 void hyq_sim_set_solver(hyq_sim_t *sim, int exact, int iterations)
 {
     sim->exact_solver = exact != 0;
-    dWorldSetQuickStepNumIterations(sim->world, iterations > 0 ? iterations : kQuickStepIterations);
+    dWorldSetQuickStepNumIterations(sim->world, iterations > 0 ? iterations : (int)sim->cfg.quickstep_iters);
 }
 
 } // extern "C"
