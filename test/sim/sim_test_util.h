@@ -49,6 +49,16 @@ static inline hyq_sim_t *test_create(const world_options_t *c)
     return s;
 }
 
+/* A simulator at the standing pose: q_stand gets the pose, st the first state. */
+static inline hyq_sim_t *test_create_standing(const world_options_t *c, double q_stand[HYQ_SIM_JOINTS],
+                                              hyq_sim_state_t *st)
+{
+    hyq_sim_t *s = test_create(c);
+    hyq_sim_standing_pose(q_stand);
+    if (s) hyq_sim_read(s, st);
+    return s;
+}
+
 static inline void test_pd(const hyq_sim_state_t *st, const double q_ref[HYQ_SIM_JOINTS],
                            double tau[HYQ_SIM_JOINTS])
 {

@@ -25,12 +25,10 @@ static void test_off_the_sensors_read_the_exact_values(void **state)
 {
     (void)state;
     world_options_t c = test_config();
-    hyq_sim_t *s = test_create(&c);
-    assert_non_null(s);
     double q0[HYQ_SIM_JOINTS];
-    hyq_sim_standing_pose(q0);
     hyq_sim_state_t st;
-    hyq_sim_read(s, &st);
+    hyq_sim_t *s = test_create_standing(&c, q0, &st);
+    assert_non_null(s);
     for (int k = 0; k < 250; ++k) {
         test_pd_tick(s, q0, &st);
         assert_memory_equal(st.tau_meas, st.tau_applied, sizeof st.tau_meas);

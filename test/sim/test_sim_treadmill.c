@@ -17,12 +17,10 @@ static double mean_vx(double belt, double *vy_out)
 {
     world_options_t c = test_config();
     c.treadmill_speed = belt;
-    hyq_sim_t *s = test_create(&c);
-    assert_non_null(s);
     double q0[HYQ_SIM_JOINTS];
-    hyq_sim_standing_pose(q0);
     hyq_sim_state_t st;
-    hyq_sim_read(s, &st);
+    hyq_sim_t *s = test_create_standing(&c, q0, &st);
+    assert_non_null(s);
     for (int k = 0; k < 500; ++k) test_pd_tick(s, q0, &st);
     const double x0 = st.trunk_pos[0], y0 = st.trunk_pos[1], t0 = st.t;
     for (int k = 0; k < 1000; ++k) {
@@ -63,12 +61,10 @@ static double slip_speed(double belt, double f_push, double *stance_frac)
 {
     world_options_t c = test_config();
     c.treadmill_speed = belt;
-    hyq_sim_t *s = test_create(&c);
-    assert_non_null(s);
     double q0[HYQ_SIM_JOINTS];
-    hyq_sim_standing_pose(q0);
     hyq_sim_state_t st;
-    hyq_sim_read(s, &st);
+    hyq_sim_t *s = test_create_standing(&c, q0, &st);
+    assert_non_null(s);
     for (int k = 0; k < 500; ++k) test_pd_tick(s, q0, &st);
     double slip0 = 0, stance0 = 0, slip1 = 0, stance1 = 0;
     for (int l = 0; l < HYQ_SIM_FEET; ++l) { slip0 += st.foot_slip_m[l]; stance0 += st.foot_stance_s[l]; }

@@ -151,11 +151,10 @@ static double sink_after_standing(double stiffness)
 {
     world_options_t c = test_config();
     c.contact_stiffness = stiffness;
-    hyq_sim_t *s = test_create(&c);
-    assert_non_null(s);
     double q[HYQ_SIM_JOINTS];
-    hyq_sim_standing_pose(q);
-    hyq_sim_state_t st;
+    hyq_sim_state_t st;     /* read before the first PD tick (its torques use st) */
+    hyq_sim_t *s = test_create_standing(&c, q, &st);
+    assert_non_null(s);
     for (int i = 0; i < 500; i++)
         test_pd_tick(s, q, &st);
     double p[3];

@@ -475,12 +475,17 @@ def build_parser():
     return ap
 
 
-def parse_args(argv):
+def split_ctrl_options(argv):
+    """(own arguments, CTRL-OPTIONS after --) of a command line (sys.argv if None)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    extra = []
-    if "--" in argv:
-        i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1:]
+    if "--" not in argv:
+        return argv, []
+    i = argv.index("--")
+    return argv[:i], argv[i + 1:]
+
+
+def parse_args(argv):
+    argv, extra = split_ctrl_options(argv)
     ap = build_parser()
     args = ap.parse_args(argv)
     args.extra = extra

@@ -189,11 +189,7 @@ def build_parser():
 
 
 def main(argv=None):
-    argv = list(sys.argv[1:] if argv is None else argv)
-    extra = []
-    if "--" in argv:
-        i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1:]
+    argv, extra = campaign.split_ctrl_options(argv)
     ap = build_parser()
     a = ap.parse_args(argv)
     try:
