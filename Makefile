@@ -97,7 +97,7 @@ include test/sim/sim.mk               # SIM_TESTS: the simulator through its C A
 include test/ref/ref.mk               # REF_TESTS: the Eigen reference of the ELM + RLS
 include test/kin/kin.mk               # KIN_DUMP: the firmware's kinematics for pytest
 include test/arm/arm.mk               # ARM_TESTS: the M4 image under qemu against the host
-include test/fuzz/fuzz.mk             # fuzz, fuzz-smoke: libFuzzer targets of every decoder
+include test/fuzz/fuzz.mk             # fuzz, fuzz-deep, fuzz-smoke: libFuzzer targets of every decoder
 include test/py/py.mk                 # test-py: pytest
 include tools/hil.mk                  # hil: two processes over a real vcan
 include test/bench/bench.mk           # bench-*: every benchmark (BENCH_TARGETS)
@@ -135,6 +135,7 @@ endif
 ##                      Eigen reference, the M4 image under qemu, the heap check  ~1-3 min
 ##   make test-san      the same unit tests under ASan + UBSan (clang)        ~3.5 min
 ##   make fuzz-smoke    fuzz smoke: saved regressions + 5000 inputs per target ~2 min
+##   make fuzz-deep     each fuzz target to 10^7 inputs or 30 min (not in make test)  ~1-3 h
 ##   make test-py       slow simulation tests: pytest (whole trials, tools, bus) ~4-6 min
 ##   make hil           HIL: ./hyq_ctrl and ./hyq_sim over a real vcan (a VM under
 ##                      TCG when the kernel has no CAN)                        ~5-12 min

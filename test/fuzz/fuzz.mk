@@ -1,5 +1,6 @@
 # test/fuzz: libFuzzer targets for every decoder and parser (clang-14).
 #   make fuzz FUZZ_SECONDS=60   each target for that long; figures in build/fuzz/fuzz.json
+#   make fuzz-deep              each target to 10^7 inputs or 30 min (FUZZ_DEEP_RUNS, FUZZ_DEEP_SECONDS)
 #   make test replays the saved regression inputs and runs each target for
 #   FUZZ_SMOKE_RUNS inputs from the checked-in corpus with a fixed seed, so the
 #   smoke run is the same in every CI run (exploration is `make fuzz`'s job).
@@ -48,7 +49,7 @@ $(FUZZ_DIR)/fuzz_can_secure: test/fuzz/fuzz_can_secure.c hal/can/hyq_can_map.c h
 
 FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
-.PHONY: fuzz fuzz-smoke fuzz-deps fuzz-regressions
+.PHONY: fuzz fuzz-deep fuzz-smoke fuzz-deps fuzz-regressions
 fuzz-deps: test-deps
 
 # Every saved regression input, once, through its target: any crash, leak or
@@ -89,6 +90,13 @@ endef
 
 fuzz: fuzz-regressions
 	$(call run_fuzzers,-max_total_time=$(FUZZ_SECONDS),$(FUZZ_SECONDS) s,0)
+	@cat $(FUZZ_DIR)/fuzz.json
+# The depth run of issue 13: each target to 10^7 inputs or FUZZ_DEEP_SECONDS,
+# whichever comes first (docs/faults.md has the counts and coverage).
+FUZZ_DEEP_RUNS    ?= 10000000
+FUZZ_DEEP_SECONDS ?= 1800
+fuzz-deep: fuzz-regressions
+	$(call run_fuzzers,-runs=$(FUZZ_DEEP_RUNS) -max_total_time=$(FUZZ_DEEP_SECONDS),$(FUZZ_DEEP_RUNS) inputs or $(FUZZ_DEEP_SECONDS) s,0)
 	@cat $(FUZZ_DIR)/fuzz.json
 fuzz-smoke: fuzz-regressions
 	$(call run_fuzzers,-runs=$(FUZZ_SMOKE_RUNS) -seed=1,$(FUZZ_SMOKE_RUNS) inputs seed 1,1)
