@@ -92,3 +92,12 @@ def test_dose_column_and_bad_input(tmp_path):
     p = subprocess.run(CLI + [str(a), "--dose=nosuch", "--out=%s" % (tmp_path / "x")], capture_output=True,
                        text=True, timeout=60)
     assert p.returncode == 2 and "--dose" in p.stderr
+
+
+def test_a_factors_levels_are_in_numeric_order_whatever_the_dir_order(tmp_path):
+    dirs = [write_campaign(tmp_path / ("l%s" % lv), "latency=%s" % lv,
+                           {"pse": planted(4, 0, 0, 0.04, 1.6, 0.0), "rse": planted(4, 0, 0, 0.1, 1.5, -1.0)})
+            for lv in ("16", "2.5", "32", "8")]                       # the order a shell glob gives
+    md = campaign_report.report_md(campaign_report.read_rows(dirs))
+    levels = [l.split("|")[2].strip() for l in md.splitlines() if l.startswith("| latency") and "PSE" in l]
+    assert levels == ["2.5", "8", "16", "32"]

@@ -15,6 +15,7 @@ Exit status: 0 written, 2 bad input (a dir without results.csv, an unreadable CS
 """
 import argparse
 import csv
+import math
 import re
 import sys
 from pathlib import Path
@@ -55,13 +56,18 @@ def dose_of(row, dose_col):
 
 
 def groups(rows, dose_col):
-    """{(condition, level): {arm: rows}} in first-seen order."""
+    """{(condition, level): {arm: rows}}: conditions in first-seen order, a factor's levels
+    in increasing order (a shell glob passes latency=16 before latency=2.5)."""
     out = {}
     for r in rows:
         factor, level = dose_of(r, dose_col)
         key = (r["condition"], level) if dose_col else (factor if level is not None else r["condition"], level)
         out.setdefault(key, {}).setdefault(r["stance"], []).append(r)
-    return out
+    first_seen = {}
+    for cond, _ in out:
+        first_seen.setdefault(cond, len(first_seen))
+    order = sorted(out, key=lambda k: (first_seen[k[0]], -math.inf if k[1] is None else k[1]))
+    return {k: out[k] for k in order}
 
 
 def report_md(rows, dose_col=None, sources=()):
