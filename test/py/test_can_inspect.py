@@ -212,3 +212,21 @@ def test_a_node_answer_captured_before_its_sync_is_not_an_error(plain, tmp_path)
     p, r = inspect(tmp_path, rows)
     assert p.returncode == 0, p.stdout + p.stderr
     assert r["errors"] == 0 and r["lost"] == 0 and r["stale"] == 0
+
+
+def test_a_node_answer_captured_after_the_next_sync_is_late_not_stale(plain, tmp_path):
+    """Seen on a real vcan in the VM under load (2 in 86,468 frames): a node's
+    frame of tick k captured after SYNC(k+1). One tick late is not a replay;
+    the same frame again is still a repeat."""
+    rows = list(plain)
+    sync = BY_NAME["SYNC"].frame_id
+    th = BY_NAME["TRUNK_HEIGHT"].frame_id
+    i = next(i for i in range(300, len(rows)) if rows[i][1] == th)
+    j = next(j for j in range(i + 1, len(rows)) if rows[j][1] == sync)
+    late = rows[:i] + rows[i + 1:j + 1] + [rows[i]] + rows[j + 1:]
+    p, r = inspect(tmp_path, late)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert r["errors"] == 0 and r["stale"] == 0
+    again = late[:j + 1] + [rows[i]] + late[j + 1:]                    # and once more: a replay
+    p, r = inspect(tmp_path, again)
+    assert r["repeated"] == 1 and r["errors"] == 1

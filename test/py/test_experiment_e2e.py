@@ -37,7 +37,7 @@ def test_pse_arm_holds_the_gait_in_the_default_trial(tmp_path):
 
 
 def test_campaign_runs_both_arms_on_short_real_trials(tmp_path):
-    rows = campaign(tmp_path / "short", "--stance=pse,rse", "--seeds=1-2", "--delays=0,20",
+    rows = campaign(tmp_path / "short", "--stance=pse,rse", "--seeds=1-2", "--delays=0,20", "--plots",
                     "--", "--train=20", "--closing=5", "--test=5", "--delay-at=26")
     assert len(rows) == 8
     assert {r["stance"] for r in rows} == {"pse", "rse"}

@@ -38,6 +38,7 @@ from hyqtools.paths import DBC as _DBC_PATH
 DBC = str(_DBC_PATH)
 TICK_HZ = firmware_params.TICK_HZ
 TICK_MASK = 0xFFFFFF
+LATE_TICKS = 1             # a frame may be captured this many ticks behind the bus's clock
 MAX_TICK_GAP = 15000      # hal/can/hyq_can_map.h HYQ_CAN_MAX_TICK_GAP: the longest catch-up
 
 
@@ -338,7 +339,12 @@ class Inspector:
         elif name == "ARM":
             return True                             # the controller's tick when it sent it
         elif ahead > TICK_MASK // 2:
-            return False                            # a frame of an earlier tick
+            # A frame of an earlier tick: stale, unless it is a node's answer of
+            # the tick just before, captured after the next SYNC (2 TRUNK_HEIGHT
+            # frames in 86,468 of a VM HIL run under load; the controller had
+            # accepted them). Its own message's ticks still have to advance
+            # (_sequence), so a replay of it is still caught as a repeat.
+            return (self.tick - tick) & TICK_MASK <= LATE_TICKS
         self.tick = tick                            # (a frame ahead: the capture missed the SYNC of its tick)
         self.tick_first = tick if self.tick_first is None else self.tick_first
         self.tick_last = tick
