@@ -17,6 +17,27 @@
 namespace hyqsim {
 namespace {
 
+/* Byte offset of the first byte that is not well-formed UTF-8 (or a NUL), or
+ * -1.  TinyXML 2.6.2 (under urdfdom) steps over a multi-byte sequence by its
+ * lead byte's length without looking: a lead byte near the end of the text
+ * makes it read past the terminator (heap over-read found by fuzz_urdf;
+ * input in test/fuzz/regressions/urdf/).  So the text is checked first. */
+long first_bad_utf8(const std::string &t)
+{
+    const auto *p = reinterpret_cast<const unsigned char *>(t.data());
+    const size_t n = t.size();
+    for (size_t i = 0; i < n;) {
+        const unsigned c = p[i];
+        const size_t len = c == 0 ? 0 : c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3
+                         : (c >> 3) == 0x1E ? 4 : 0;
+        if (len == 0 || i + len > n) return (long)i;
+        for (size_t k = 1; k < len; ++k)
+            if ((p[i + k] & 0xC0) != 0x80) return (long)i;
+        i += len;
+    }
+    return -1;
+}
+
 const char *const kLegPrefix[kLegs] = {"lf", "rf", "lh", "rh"};
 const char *const kJointSuffix[3] = {"haa", "hfe", "kfe"};
 /* The trunk link defines the trunk frame reported to the controller. */
@@ -168,6 +189,11 @@ bool load_robot_model(const std::string &urdf_path, RobotModel &m, std::string &
 bool parse_robot_model(const std::string &text, const std::string &urdf_path, RobotModel &m, std::string &err)
 {
     urdf::ModelInterfaceSharedPtr urdf;
+    const long bad = first_bad_utf8(text);
+    if (bad >= 0) {
+        err = "cannot parse URDF " + urdf_path + ": not UTF-8 text (byte " + std::to_string(bad) + ")";
+        return false;
+    }
     CollectLog collect;
     console_bridge::useOutputHandler(&collect);
     try {

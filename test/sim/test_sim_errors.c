@@ -67,6 +67,19 @@ static void test_unparsable_urdf(void **state)
     remove(path);
 }
 
+/* A UTF-8 lead byte at the end made TinyXML read past the text (fuzz_urdf):
+ * the reader refuses text that is not UTF-8 before the XML parser sees it. */
+static void test_urdf_that_is_not_utf8(void **state)
+{
+    (void)state;
+    const char *path = "build/test/sim/latin1.urdf";
+    write_edited_urdf(path, "</robot>", "</robot>\xc4\xc4");
+    world_options_t c = test_config();
+    c.urdf_path = path;
+    expect_refused(&c, "not UTF-8");
+    remove(path);
+}
+
 static void test_urdf_lacking_a_joint(void **state)
 {
     (void)state;
@@ -123,6 +136,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_missing_urdf),
         cmocka_unit_test(test_unparsable_urdf),
+        cmocka_unit_test(test_urdf_that_is_not_utf8),
         cmocka_unit_test(test_urdf_lacking_a_joint),
         cmocka_unit_test(test_bad_config_values),
         cmocka_unit_test(test_short_message_buffer_is_truncated),
