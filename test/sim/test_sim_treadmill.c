@@ -12,16 +12,23 @@
 
 #include "sim_test_util.h"
 
-/* Mean trunk x velocity over [2 s, 6 s] of PD standing. */
-static double mean_vx(double belt, double *vy_out)
+/* The robot PD-standing for 2 s on a belt moving at `belt` m/s. */
+static hyq_sim_t *stand_on_belt(double belt, double q0[HYQ_SIM_JOINTS], hyq_sim_state_t *st)
 {
     world_options_t c = test_config();
     c.treadmill_speed = belt;
+    hyq_sim_t *s = test_create_standing(&c, q0, st);
+    assert_non_null(s);
+    for (int k = 0; k < 500; ++k) test_pd_tick(s, q0, st);
+    return s;
+}
+
+/* Mean trunk x velocity over [2 s, 6 s] of PD standing. */
+static double mean_vx(double belt, double *vy_out)
+{
     double q0[HYQ_SIM_JOINTS];
     hyq_sim_state_t st;
-    hyq_sim_t *s = test_create_standing(&c, q0, &st);
-    assert_non_null(s);
-    for (int k = 0; k < 500; ++k) test_pd_tick(s, q0, &st);
+    hyq_sim_t *s = stand_on_belt(belt, q0, &st);
     const double x0 = st.trunk_pos[0], y0 = st.trunk_pos[1], t0 = st.t;
     for (int k = 0; k < 1000; ++k) {
         test_pd_tick(s, q0, &st);
@@ -59,13 +66,9 @@ static void test_no_belt_no_motion(void **state)
  * share of that time the feet touched the ground. */
 static double slip_speed(double belt, double f_push, double *stance_frac)
 {
-    world_options_t c = test_config();
-    c.treadmill_speed = belt;
     double q0[HYQ_SIM_JOINTS];
     hyq_sim_state_t st;
-    hyq_sim_t *s = test_create_standing(&c, q0, &st);
-    assert_non_null(s);
-    for (int k = 0; k < 500; ++k) test_pd_tick(s, q0, &st);
+    hyq_sim_t *s = stand_on_belt(belt, q0, &st);
     double slip0 = 0, stance0 = 0, slip1 = 0, stance1 = 0;
     for (int l = 0; l < HYQ_SIM_FEET; ++l) { slip0 += st.foot_slip_m[l]; stance0 += st.foot_stance_s[l]; }
     const double t0 = st.t, f[3] = { f_push, 0, 0 }, zero[3] = { 0, 0, 0 };
