@@ -102,6 +102,11 @@ include test/py/py.mk                 # test-py: pytest
 include tools/hil.mk                  # hil: two processes over a real vcan
 include test/bench/bench.mk           # bench-*: every benchmark (BENCH_TARGETS)
 
+# What lies under build/ but is not this build's objects: the sanitizer build,
+# the caches, and tools/fresh_check.sh's chroot (a whole Debian root, whose
+# *.d directories and *.a files are not ours to include or delete).
+NOT_OUR_BUILD := \( -path $(BUILD)/san -o -path $(BUILD)/cache -o -path $(CACHE) -o -path $(BUILD)/fresh-check \) -prune -o
+
 # Objects are rebuilt when the compiler flags change: -MMD tracks headers, not
 # flags, so a pull that changes a compile-time maximum (ELM_MAX_HIDDEN) would
 # otherwise link objects of two sizes (seen: a segfault in test_elm_fifo).
@@ -110,7 +115,7 @@ ifneq ($(FLAGS_NOW),$(file < $(BUILD)/.flags))
 ifneq ($(wildcard $(BUILD)/.flags),)
 $(info build: the compiler flags changed since the last build: rebuilding the objects)
 endif
-$(shell mkdir -p $(BUILD); find $(BUILD) \( -path $(BUILD)/san -o -path $(BUILD)/cache \) -prune -o \( -name "*.o" -o -name "*.a" \) -print | xargs -r rm -f)
+$(shell mkdir -p $(BUILD); find $(BUILD) $(NOT_OUR_BUILD) \( -name "*.o" -o -name "*.a" \) -type f -print | xargs -r rm -f)
 $(file > $(BUILD)/.flags,$(FLAGS_NOW))
 endif
 
@@ -190,4 +195,4 @@ distclean: clean
 	rm -rf $(BUILD) $(VENV) .pytest_cache
 	find . -path ./.git -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
 
--include $(shell find $(BUILD) -path $(CACHE) -prune -o -name '*.d' -print 2>/dev/null)
+-include $(shell find $(BUILD) $(NOT_OUR_BUILD) -name '*.d' -type f -print 2>/dev/null)
