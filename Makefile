@@ -135,7 +135,7 @@ endif
 # ---------------------------------------------------------------- tests
 ## Tests                                   (measured on the shared 2-core machine, builds included)
 ##   make test          the set-up, then the groups below (TEST_GROUPS) two at a time, each to the
-##                      end (every failure shown, any fails make test)      ~9 min
+##                      end (every failure shown, any fails make test) ~5-7 min
 ##   make test-c        fast unit tests: CMocka (firmware, bus), simulator, the ELM's
 ##                      Eigen reference, the M4 image under qemu, the heap check  ~1-3 min
 ##   make test-san      the same unit tests under ASan + UBSan (clang)        ~3.5 min
