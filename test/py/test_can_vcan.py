@@ -60,13 +60,48 @@ def wait_for_trial(trial_dir, proc_box, limit=LIVENESS):
     raise AssertionError("the trial did not start within %d s" % limit)
 
 
-def ctrl(tmp_path, name, hal_args="", *args, timeout=LIVENESS):
+def ctrl(tmp_path, name, hal_args="", *args, timeout=LIVENESS, started=None):
     p = subprocess.Popen([str(CTRL), "--hal=can:%s,stats=%s%s" % (IFACE, tmp_path / (name + ".json"), hal_args),
                           "--mode=target", "--out=%s" % (tmp_path / name), "--no-plots", "--quiet", *args],
                          cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _LIVE.append(p)
+    if started is not None:
+        started["proc"] = p
     out, err = p.communicate(timeout=timeout)
     return subprocess.CompletedProcess(p.args, p.returncode, out, err)
+
+
+# A trial that frames are put into runs until they have surely reached both
+# ends, not for a fixed time: under TCG the test's own sends and the lock-step
+# trial go at speeds no one controls (a 4 s trial once ended before the last
+# replayed frames reached the simulator).  It ends by SIGINT (a clean end:
+# summary, statistics, SHUTDOWN to the nodes) and is compared with the vbus
+# trial tick for tick over its length.
+OPEN_ENDED = "--duration=600"
+
+
+def end_trial_after_more_ticks(trial_dir, started, flushes=3):
+    """SIGINT to the controller once its log has been written `flushes` more
+    times from now: the trial has then gone on for ticks after this call, and
+    each end reads its socket in order every tick, so every frame put on the
+    bus before this call has been read (and counted) at both ends."""
+    log = Path(trial_dir) / "trial.lcmlog"
+    size, seen = log.stat().st_size, 0
+    end = time.time() + LIVENESS
+    while seen < flushes and time.time() < end and started["proc"].poll() is None:
+        time.sleep(0.05)
+        now = log.stat().st_size
+        seen, size = seen + (now != size), now
+    assert seen >= flushes, "the trial did not go on"
+    started["proc"].send_signal(signal.SIGINT)
+
+
+def assert_vbus_trial_prefix(tmp_path, trial_dir):
+    """The interrupted trial over vcan1 is the vbus trial, tick for tick."""
+    assert json.loads((Path(trial_dir) / "summary.json").read_text())["interrupted"] is True
+    got = ticks(trial_dir)
+    ref = vbus_ticks(tmp_path, (len(got) + 25) / firmware_params.TICK_HZ)
+    assert got == ref[:len(got)]
 
 
 def ticks(trial_dir):
@@ -143,7 +178,7 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
     import can
     sim = start_sim(tmp_path)
     box = {}
-    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=4")))
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", OPEN_ENDED, started=box)))
     with can.Bus(interface="socketcan", channel=IFACE) as bus:
         th.start()
         first = {}
@@ -164,6 +199,7 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
         ]
         for arb, data, ext in bad:
             bus.send(can.Message(arbitration_id=arb, data=data, is_extended_id=ext))
+    end_trial_after_more_ticks(tmp_path / "c", box)
     th.join(timeout=LIVENESS)
     assert sim.wait(timeout=LIVENESS) == 0
     p = box["p"]
@@ -177,10 +213,7 @@ def test_injected_bad_frames_are_rejected_counted_and_ignored(tmp_path):
     # the bus (heartbeats, the final report) and equal its own
     rx = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]["received"]
     assert rx["nodes"] == {k: s[k] for k in rx["nodes"]} and rx["controller"] == {k: c[k] for k in rx["controller"]}
-    ref = subprocess.run([str(CTRL), "--hal=vbus", "--mode=target", "--duration=4", "--out=%s" % (tmp_path / "v"),
-                          "--no-plots", "--quiet"], cwd=str(REPO), capture_output=True, text=True, timeout=LIVENESS)
-    assert ref.returncode == 0
-    assert ticks(tmp_path / "c") == ticks(tmp_path / "v")
+    assert_vbus_trial_prefix(tmp_path, tmp_path / "c")
 
 
 def test_realtime_mode_reports_rate_and_jitter(tmp_path):
@@ -217,7 +250,7 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     import can
     sim = start_sim(tmp_path)
     box = {}
-    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", "--duration=4")))
+    th = threading.Thread(target=lambda: box.update(p=ctrl(tmp_path, "c", "", OPEN_ENDED, started=box)))
     rec = {0x023: [], 0x022: []}
     with can.Bus(interface="socketcan", channel=IFACE) as bus:
         th.start()
@@ -234,6 +267,7 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     burst.write_text("".join("(0.000000) %s %03X#%s\n" % (IFACE, arb, d.hex().upper())
                              for _ in range(20) for arb, frames in rec.items() for d in frames))
     subprocess.run(["canplayer", "-I", str(burst), "-t", "-g", "0"], check=True, timeout=LIVENESS)
+    end_trial_after_more_ticks(tmp_path / "c", box)
     th.join(timeout=LIVENESS)
     assert sim.wait(timeout=LIVENESS) == 0
     p = box["p"]
@@ -246,7 +280,7 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     assert c["frame_flood"] and s["frame_flood"]
     h = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]
     assert "FRAME_FLOOD" in {f["name"] for f in h["faults"]}
-    assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 4)
+    assert_vbus_trial_prefix(tmp_path, tmp_path / "c")
 
 
 def live_inspect(tmp_path, name, *args):
