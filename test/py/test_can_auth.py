@@ -13,6 +13,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 from hyqtools import can_inspect
+from hyqtools import firmware_params
 from hyqtools import hyq_log
 
 CTRL, SIM = REPO / "hyq_ctrl", REPO / "hyq_sim"
@@ -69,7 +70,7 @@ def test_authenticated_trial_is_the_plain_trial_and_every_mac_checks(tmp_path, k
         assert mac == cmac(k, arb.to_bytes(2, "big") + payload + can_inspect.fv_bytes(fv))[:mac_len], m.name
         assert pad == bytes(len(pad))
         n += 1
-    assert n > 2 * 250 * 17
+    assert n > 2 * int(firmware_params.TICK_HZ) * 17     # a 2 s trial, 17 frames a tick
     for f in (out / "summary.json", stats, log, out / "trial.lcmlog"):   # never the key, in any form
         raw = f.read_bytes()
         assert KEY_HEX.encode() not in raw.lower() and bytes.fromhex(KEY_HEX) not in raw, f

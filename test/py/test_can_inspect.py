@@ -15,6 +15,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 from hyqtools import can_inspect
 from hyqtools import can_wire
+from hyqtools import firmware_params
 
 CTRL, PY = REPO / "hyq_ctrl", REPO / ".venv" / "bin" / "python"
 KEY_HEX = "8f1e2d3c4b5a69788796a5b4c3d2e1f0"
@@ -69,7 +70,7 @@ def test_clean_log_has_no_errors_and_its_measured_load(plain, tmp_path):
     assert b["load_nominal_pct"] < r["bus_load_pct"] < b["load_worst_pct"]
     assert abs(r["bus_load_pct"] - r["bus_load_at_250hz_pct"]) < 0.2
     sync = next(m for m in r["messages"] if m["name"] == "SYNC")
-    assert abs(sync["rate_hz"] - 250.0) < 0.5
+    assert abs(sync["rate_hz"] - firmware_params.TICK_HZ) < 0.5
     assert "errors: 0" in p.stdout
 
 

@@ -16,7 +16,9 @@ import pytest
 from cantools.autosar.end_to_end import compute_profile2_crc
 
 REPO = Path(__file__).resolve().parents[2]
-from hyqtools import can_inspect, hyq_log
+from hyqtools import can_inspect, firmware_params, hyq_log
+
+HZ = int(firmware_params.TICK_HZ)          # control ticks per second
 
 CTRL, SIM = REPO / "hyq_ctrl", REPO / "hyq_sim"
 DBC = REPO / "hal" / "can" / "hyq.dbc"
@@ -177,7 +179,7 @@ def test_vbus_target_trot_matches_ode(tmp_path):
     assert sv["fell"] == so["fell"] is False
     assert sv["gait"]["trotting"] and so["gait"]["trotting"]
     assert abs(sv["gait"]["test_freq_hz"] - so["gait"]["test_freq_hz"]) < 0.01 * so["gait"]["test_freq_hz"]
-    dq = np.abs(lv.ticks["q"][:250] - lo.ticks["q"][:250]).max()
+    dq = np.abs(lv.ticks["q"][:HZ] - lo.ticks["q"][:HZ]).max()
     assert 0 < dq < 0.01
 
 
@@ -218,7 +220,7 @@ def test_lcm_telemetry_carries_the_trial_log_events(tmp_path):
     assert [d for c, d in ev if c == "HYQ_TICK"] == ticks(tmp_path / "t")
     # the telemetry log is a trial log the project's reader loads
     log = hyq_log.read_log(tmp_path / "tele.lcmlog")
-    assert log.n_ticks == 250 and log.complete
+    assert log.n_ticks == HZ and log.complete                # the 1 s trial
 
 
 def test_lcm_bad_url_exits_2(tmp_path):
@@ -262,7 +264,7 @@ def test_lcm_logger_records_udpm_telemetry(tmp_path):
         assert all(any(g == w for w in it) for g in got), "recorded ticks are not the trial's, in order"
         log = hyq_log.read_log(rec)
         if log.complete:
-            assert log.n_ticks + log.missing_ticks == len(want) == 250
+            assert log.n_ticks + log.missing_ticks == len(want) == HZ
 
 
 @pytest.mark.parametrize("hal", ["ode", "vbus"])

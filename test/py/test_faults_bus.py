@@ -7,10 +7,12 @@ from pathlib import Path
 
 import pytest
 
+from hyqtools import firmware_params
+
 REPO = Path(__file__).resolve().parents[2]
 CTRL = REPO / "hyq_ctrl"
 SIM = REPO / "hyq_sim"
-AT = 1250                 # tick of 5 s
+AT = int(5 * firmware_params.TICK_HZ)   # tick of 5 s (the faults below start at 5 s)
 STALE_LIMIT = 5           # firmware/safety.c default
 LOST_TICKS = 25           # hal/hal_can.c BUS_LOST_TICKS
 
@@ -107,7 +109,7 @@ def test_replayed_frames_with_every_counter_are_all_rejected_and_trip_frame_floo
     h = s["hal_health"]
     assert ticks(tmp_path / "f") == clean_ticks
     n_msgs = 17                                   # SYNC, 12 sensor frames, 4 valve commands
-    assert h["frames_replayed"] == 2 * n_msgs * 250
+    assert h["frames_replayed"] == 2 * n_msgs * int(firmware_params.TICK_HZ)   # 1 s of replay
     rx, rx0 = h["received"], clean["hal_health"]["received"]
     for end in ("controller", "nodes"):
         assert rx[end]["accepted"] == rx0[end]["accepted"], end

@@ -81,7 +81,7 @@ def test_info_reports_missing_ticks(tmp_path):
         w.write_options({"mode": "target"})
         for k in range(100):
             if not (10 <= k < 15 or k == 50):
-                w.write_tick(tick=k, t=k / 250.0)
+                w.write_tick(tick=k, t=k / hyq_log.TICK_HZ)
         w.write_summary({"mode": "target", "ticks": 110})
     log = hyq_log.read_log(p)
     assert log.complete and log.n_ticks == 94
@@ -93,7 +93,7 @@ def test_info_reports_missing_ticks(tmp_path):
     assert r.returncode == 0 and "LOSSY" in r.stderr
     with hyq_log.LogWriter(tmp_path / "ok.lcmlog") as w:
         for k in range(20):
-            w.write_tick(tick=k, t=k / 250.0)
+            w.write_tick(tick=k, t=k / hyq_log.TICK_HZ)
     r = subprocess.run(CLI + [str(tmp_path / "ok.lcmlog"), "--info"], capture_output=True, text=True)
     assert "0..19 continuous" in r.stdout and "LOSSY" not in r.stdout
 

@@ -36,7 +36,7 @@ import sys
 
 import numpy as np
 
-from hyqtools import can_inspect, hyq_log
+from hyqtools import can_inspect, firmware_params, hyq_log
 
 
 def frames_from_first_sync(path):
@@ -209,7 +209,7 @@ def main(argv=None):
         sc = json.load(f)
     with open(os.path.join(run, "ode", "summary.json")) as f:
         so = json.load(f)
-    n1 = min(250, lc.n_ticks, lo.n_ticks)
+    n1 = min(int(firmware_params.TICK_HZ), lc.n_ticks, lo.n_ticks)
     dq1 = float(np.max(np.abs(lc.ticks["q"][:n1] - lo.ticks["q"][:n1]))) if n1 else float("nan")
     n = min(lc.n_ticks, lo.n_ticks)
     dq = float(np.max(np.abs(lc.ticks["q"][:n] - lo.ticks["q"][:n]))) if n else float("nan")
