@@ -50,10 +50,12 @@ def test_compare_cell_tolerances():
     ref = [{"seed": s, "fell": False, "nrmse_test": 0.1, "test_freq_hz": 1.6, "phase_slip_final_rad": 0.0,
             "stance_grf_n": 350.0, "foot_slip_mm_s": 2.0} for s in range(20)]
     near = [dict(r, nrmse_test=0.109, test_freq_hz=1.609, stance_grf_n=367.0, foot_slip_mm_s=2.9) for r in ref]
-    c = ps.compare_cell(near, ref)
+    c = ps.compare_cell(near, ref, rule=1)
     assert c["pass"], c["checks"]
     far = [dict(r, test_freq_hz=1.611) for r in ref]
-    assert not ps.compare_cell(far, ref)["checks"]["test_freq_hz"]
+    assert not ps.compare_cell(far, ref, rule=1)["checks"]["test_freq_hz"]
+    # a reference without seed noise: rule 2's allowance is the fixed tolerance
+    assert not ps.compare_cell(far, ref, rule=2)["checks"]["test_freq_hz"]
     one_fell = [dict(r, fell=r["seed"] == 0) for r in ref]           # 19/20 the same: still within
     assert ps.compare_cell(one_fell, ref)["checks"]["fall"]
     two_fell = [dict(r, fell=r["seed"] < 2) for r in ref]
@@ -64,3 +66,18 @@ def test_bad_settings_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % tmp_path,
                         "--settings=0.001"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "DT:ITERS" in r.stderr
+
+
+def test_rule_2_allows_the_seed_noise_of_the_reference_median_and_no_more():
+    # phase slip spread over the seeds like RSE's (sd ~0.6 rad): 20 seeds pin the median to ~0.15 rad
+    spread = [0.6 * ((s * 7919) % 20 - 9.5) / 5.77 for s in range(20)]
+    ref = [{"seed": s, "fell": False, "phase_slip_final_rad": -1.0 + spread[s]} for s in range(20)]
+    allow = ps.noise_allowance([r["phase_slip_final_rad"] for r in ref])
+    assert 0.1 < allow < 1.5
+    assert allow == ps.noise_allowance([r["phase_slip_final_rad"] for r in ref])   # fixed bootstrap seed
+    shifted = lambda d: [dict(r, phase_slip_final_rad=r["phase_slip_final_rad"] + d) for r in ref]  # noqa: E731
+    inside = shifted(0.9 * allow)
+    assert not ps.compare_cell(inside, ref, rule=1)["checks"]["phase_slip_final_rad"]
+    c = ps.compare_cell(inside, ref, rule=2)
+    assert c["checks"]["phase_slip_final_rad"] and c["phase_slip_final_rad_allow"] == allow
+    assert not ps.compare_cell(shifted(1.1 * allow), ref, rule=2)["checks"]["phase_slip_final_rad"]

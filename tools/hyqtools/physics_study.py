@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
 """Convergence study of the simulator's physics step and QuickStep iterations.
 
-  python -m hyqtools.physics_study --out=DIR [--settings=DT:ITERS,...] [--seeds=1-20]
+  python -m hyqtools.physics_study --out=DIR [--rule=1|2] [--settings=DT:ITERS,...] [--seeds=1-20]
               [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [-- CTRL-OPTIONS]
 
 Runs the default 180 s trial (./hyq_ctrl --hal=ode) for every setting x arm x
 speed x seed through hyqtools.campaign's executor, then compares each setting
 with the reference (the first one, the finest: the smallest step and the most
 iterations) per arm and speed against the tolerances of docs/simulator.md
-("Physics step: the convergence study"), fixed before the study was run.
+("Physics step: the convergence study"), fixed before each study was run:
+rule 1 (study 1) the fixed tolerances alone; rule 2 (study 2) each of those
+tolerances or the seed-noise allowance of the reference's median, whichever is
+larger (docs/simulator.md says why the rule was revised and when).
 Writes DIR/results.csv (one row per trial), DIR/study.json and DIR/table.md (the
 table docs/simulator.md keeps).  The cheapest setting that meets every
 tolerance in every cell is named at the end.
@@ -37,6 +40,17 @@ TOL_FREQ_HZ = 0.01              # |median test frequency - reference| < 0.01 Hz
 TOL_DRIFT_RAD = 0.10            # |median phase drift - reference| < 0.1 rad
 TOL_GRF_REL = 0.05              # |median stance GRF - reference| < 5 %
 TOL_SLIP_REL, TOL_SLIP_ABS = 0.25, 1.0   # |median foot slip - reference| < max(25 %, 1 mm/s)
+
+# Rule 2 (study 2), written down after study 1 and before study 2 ran: a median
+# that 20 seeds cannot pin down cannot be held to a tolerance tighter than its
+# own noise.  Each comparison of medians passes within the fixed tolerance above
+# or within NOISE_Z * sqrt(2) * SE, whichever is larger, where SE is the
+# bootstrap standard error (seeds resampled) of the reference cell's median:
+# the 95 % spread of the difference of two medians over independent seed sets.
+NOISE_Z = 1.96
+NOISE_BOOT = 2000
+NOISE_BOOT_SEED = 20261216
+RULES = (1, 2)
 
 PHASES = ("train", "closing", "test")
 FIELDS = ("dt", "iters", "stance", "speed", "seed", "status", "fell", "fall_time_s",
@@ -89,8 +103,23 @@ def median(vals):
     return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
-def compare_cell(cand, ref):
-    """cand, ref: rows of one arm and speed, any order.  -> dict of figures and checks."""
+def noise_allowance(vals):
+    """NOISE_Z * sqrt(2) * the bootstrap standard error of the median of vals
+    (the reference cell's values over its seeds); None if fewer than 2."""
+    import random
+    v = [x for x in vals if x is not None and math.isfinite(x)]
+    if len(v) < 2:
+        return None
+    rng = random.Random(NOISE_BOOT_SEED)
+    meds = [median(rng.choices(v, k=len(v))) for _ in range(NOISE_BOOT)]
+    mean = sum(meds) / len(meds)
+    se = math.sqrt(sum((m - mean) ** 2 for m in meds) / (len(meds) - 1))
+    return NOISE_Z * math.sqrt(2.0) * se
+
+
+def compare_cell(cand, ref, rule=2):
+    """cand, ref: rows of one arm and speed, any order.  -> dict of figures and checks.
+    rule 1: the fixed tolerances; rule 2: each or the reference's noise allowance."""
     by_seed = {r["seed"]: r for r in ref}
     pairs = [(c, by_seed[c["seed"]]) for c in cand if c["seed"] in by_seed]
     same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
@@ -110,7 +139,13 @@ def compare_cell(cand, ref):
             return
         d = a - b
         out[key + "_diff"] = d
-        checks[key] = abs(d) < max(tol * abs(b), floor)
+        allow = max(tol * abs(b), floor)
+        if rule >= 2:
+            noise = noise_allowance([r.get(key) for r in ref])
+            out[key + "_noise"] = noise
+            allow = max(allow, noise or 0.0)
+        out[key + "_allow"] = allow
+        checks[key] = abs(d) < allow
 
     for p in PHASES:
         rel("nrmse_" + p, TOL_NRMSE_REL)
@@ -138,7 +173,23 @@ def _f(x, spec):
     return "-" if x is None else spec % x
 
 
-def table_md(settings, cells, noise, cpu):
+def allowance_rows(settings, cells):
+    """Rule 2's allowance per cell (the same for every candidate: it is the reference's)."""
+    first = cells[setting_name(*settings[1])]
+    L = ["Allowance per cell (rule 2: max(fixed tolerance, %.2f * sqrt(2) * bootstrap SE of the reference median)):"
+         % NOISE_Z, "",
+         "| arm | speed | NRMSE train / closing / test | freq Hz | phase slip rad | stance GRF N | slip mm/s |",
+         "|---|---|---|---|---|---|---|"]
+    for key, c in first.items():
+        arm, speed = key.split("@")
+        L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            arm.upper(), speed, " / ".join(_f(c.get("nrmse_" + p + "_allow"), "%.4f") for p in PHASES),
+            _f(c.get("test_freq_hz_allow"), "%.3f"), _f(c.get("phase_slip_final_rad_allow"), "%.3f"),
+            _f(c.get("stance_grf_n_allow"), "%.1f"), _f(c.get("foot_slip_mm_s_allow"), "%.2f")))
+    return L + [""]
+
+
+def table_md(settings, cells, noise, cpu, rule=2):
     head = ("| setting | arm | speed | fell (ref) | fall same | NRMSE train / closing / test (ref) | "
             "freq Hz (ref) | phase slip rad (ref) | stance GRF N (ref) | slip mm/s (ref) | pass |")
     L = [head, "|" + "---|" * (head.count("|") - 1)]
@@ -156,6 +207,8 @@ def table_md(settings, cells, noise, cpu):
                 _f(c.get("foot_slip_mm_s"), "%.2f"), _f(c.get("foot_slip_mm_s_ref"), "%.2f"),
                 "yes" if c["pass"] else "no: " + ", ".join(fails)))
     L.append("")
+    if rule >= 2:
+        L += allowance_rows(settings, cells)
     L.append("Seeds alone (the reference, odd minus even seeds; not part of the decision):")
     L.append("")
     L.append("| arm | speed | NRMSE train / closing / test | freq Hz | phase slip rad | stance GRF N | slip mm/s |")
@@ -177,6 +230,8 @@ def build_parser():
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n".join(__doc__.split("\n")[2:]))
     ap.add_argument("--out", required=True, help="study dir (created)")
+    ap.add_argument("--rule", type=int, choices=RULES, default=2,
+                    help="decision rule: 1 the fixed tolerances (study 1), 2 each or the seed-noise allowance (default 2)")
     ap.add_argument("--settings", default=DEFAULT_SETTINGS,
                     help="DT:ITERS,... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
     ap.add_argument("--seeds", default="1-20", help="seeds (default 1-20)")
@@ -241,7 +296,7 @@ def main(argv=None):
         for st in stances:
             for v in speeds:
                 sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
-                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(dt, it)), sel(ref))
+                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(dt, it)), sel(ref), a.rule)
         verdict[name] = all(c["pass"] for c in cells[name].values())
     noise = {}
     for st in stances:
@@ -250,15 +305,16 @@ def main(argv=None):
             noise["%s@%g" % (st, v)] = noise_cell([r for r in cell if r["seed"] % 2], [r for r in cell if not r["seed"] % 2])
     passing = [n for n, ok in verdict.items() if ok]
     cheapest = min(passing, key=lambda n: cpu[n]) if passing else None
-    table = table_md(settings, cells, noise, cpu)
+    table = table_md(settings, cells, noise, cpu, a.rule)
     (out / "table.md").write_text(table)
     (out / "study.json").write_text(json.dumps({
-        "settings": settings, "reference": setting_name(*settings[0]), "seeds": seeds, "stances": stances,
+        "rule": a.rule, "settings": settings, "reference": setting_name(*settings[0]), "seeds": seeds, "stances": stances,
         "speeds": speeds, "extra_args": extra, "wall_s": round(wall, 1), "trials": len(rows),
         "cpu_per_trial_s": cpu, "cells": cells, "seed_noise": noise, "pass": verdict, "cheapest_passing": cheapest,
         "tolerances": {"fall_same_min": TOL_FALL_SAME_MIN, "nrmse_rel": TOL_NRMSE_REL, "freq_hz": TOL_FREQ_HZ,
                        "drift_rad": TOL_DRIFT_RAD, "grf_rel": TOL_GRF_REL, "slip_rel": TOL_SLIP_REL,
-                       "slip_abs_mm_s": TOL_SLIP_ABS}}, indent=1))
+                       "slip_abs_mm_s": TOL_SLIP_ABS, "noise_z": NOISE_Z if a.rule >= 2 else None,
+                       "noise_boot": NOISE_BOOT, "noise_boot_seed": NOISE_BOOT_SEED}}, indent=1))
     sys.stdout.write(table)
     sys.stdout.write("cheapest setting within the tolerances: %s (%d trials in %.0f s)\n"
                      % (cheapest or "none", len(rows), wall))
