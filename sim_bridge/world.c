@@ -17,7 +17,7 @@ void world_options_rig(world_options_t *o)
 {
     memset(o, 0, sizeof(*o));
     o->seed = 1;
-    o->physics_dt = 0.001;
+    o->physics_dt = WORLD_PHYSICS_DT;
     o->quickstep_iters = WORLD_QUICKSTEP_ITERS;
     o->substeps = (int)lround(HYQ_TICK_S / o->physics_dt);  /* one control tick */
     o->torque_bandwidth_hz = 40.0;

@@ -74,8 +74,9 @@ typedef struct world_options {
 #define WORLD_SPREAD_DROP_HI        0.02   /* m, drop in [0, HI] */
 #define WORLD_SPREAD_TILT_HI        0.02   /* rad, roll and pitch in [-HI, HI] */
 #define WORLD_SPREAD_VEL_HI         0.05   /* m/s, each axis in [-HI, HI] */
-/* The QuickStep iterations of the trial's world (docs/simulator.md: the
- * convergence study that chose it). */
+/* The physics step and QuickStep iterations of the trial's world
+ * (docs/simulator.md: study 2 of the convergence study chose them). */
+#define WORLD_PHYSICS_DT      0.002  /* s: two steps per control tick */
 #define WORLD_QUICKSTEP_ITERS 6
 
 /* The sensor models' magnitudes where a realism factor switches them on
@@ -86,7 +87,7 @@ typedef struct world_options {
 #define WORLD_IMU_RATE_NOISE_ON 0.006   /* rad/s: gyro, white */
 #define WORLD_IMU_RATE_BIAS_ON  0.0035  /* rad/s: gyro bias, per trial */
 
-/* The bare simulator (test rigs): dt 0.001 s, WORLD_QUICKSTEP_ITERS iterations, one control tick per step call,
+/* The bare simulator (test rigs): WORLD_PHYSICS_DT, WORLD_QUICKSTEP_ITERS iterations, one control tick per step call,
  * 40 Hz torque loop, velocity limits on, no noise, no perturbation, no
  * treadmill, seed 1, valve watchdog 20 ms; urdf_path NULL (the caller sets it). */
 void world_options_rig(world_options_t *o);

@@ -1,6 +1,6 @@
 /*
  * bench_sim.c - simulator speed: 180 s of PD standing at the default
- * configuration (1 ms physics, 4 substeps, QuickStep), plus 20 s with the exact
+ * configuration (WORLD_PHYSICS_DT, a control tick of substeps, QuickStep), plus 20 s with the exact
  * dWorldStep solver for comparison.  Writes one JSON object to argv[2].
  * Usage: bench_sim URDF OUT.json
  */

@@ -31,7 +31,7 @@ static void test_step_response_time_constant(void **state)
 {
     (void)state;
     world_options_t c = test_config();
-    c.substeps = 1;                        /* read after every 1 ms step */
+    c.substeps = 1;                        /* read after every physics step */
     c.velocity_limits = 0;
     hyq_sim_t *s = rig(&c);
     assert_non_null(s);

@@ -117,7 +117,7 @@ static void test_pd_stand_carries_the_weight(void **state)
     assert_true(fabs(st.trunk_pos[2] - z0) < 0.05);
     assert_true(fabs(st.trunk_pos[2] - z_settled) < 0.005);
     assert_true(fabs(st.trunk_rpy[0]) < 0.05 && fabs(st.trunk_rpy[1]) < 0.05);
-    assert_near(st.t, (settle + hold) * 4 * c.physics_dt, 1e-9);
+    assert_near(st.t, (settle + hold) * c.substeps * c.physics_dt, 1e-9);
     hyq_sim_destroy(s);
 }
 
