@@ -111,9 +111,10 @@ static void test_ideal_source_without_bandwidth(void **state)
 }
 
 /* Full torque abducting LF HAA: its 1 rad of travel is enough to pass 12 rad/s. */
-static double peak_haa_speed(int velocity_limits)
+static double peak_haa_speed(int velocity_limits, double *physics_dt)
 {
     world_options_t c = test_config();
+    *physics_dt = c.physics_dt;
     c.velocity_limits = velocity_limits;
     c.substeps = 1;
     hyq_sim_t *s = rig(&c);
@@ -135,11 +136,13 @@ static double peak_haa_speed(int velocity_limits)
 static void test_velocity_limit(void **state)
 {
     (void)state;
-    const double free_peak = peak_haa_speed(0), limited_peak = peak_haa_speed(1);
+    double dt;
+    const double free_peak = peak_haa_speed(0, &dt), limited_peak = peak_haa_speed(1, &dt);
     assert_true(free_peak > 1.2 * kVelocity[0]);
     /* Limited: the torque is cut once the limit is passed, so the overshoot is
-     * what one step of full torque (plus the swinging shank) adds, ~0.6 rad/s. */
-    assert_true(limited_peak < kVelocity[0] + 1.0);
+     * what one physics step of full torque (plus the swinging shank) adds:
+     * ~0.6 rad/s per ms of step (0.6 measured at 1 ms); bound 1 rad/s per ms. */
+    assert_true(limited_peak < kVelocity[0] + 1.0e3 * dt);
     assert_true(limited_peak > 0.95 * kVelocity[0]);
 }
 
