@@ -115,3 +115,24 @@ def test_trial_metrics_recover_synthetic_truth(tmp_path):
     assert m["gait"]["phase_slip_slope_rad_s"] == pytest.approx(-2 * np.pi * 1.6 * 0.05, rel=0.05)
     for p in ("train", "closing", "test"):
         assert m["nrmse"][p] == pytest.approx(truth["nrmse"][p], rel=1e-4)
+
+
+def test_stance_disagreement_counts_leg_ticks_in_the_window():
+    t = np.arange(0, 4, 1 / FS)
+    pse = np.zeros((len(t), 4), dtype=np.int8)
+    pse[:, :2] = 1
+    rse = pse.copy()
+    late = t >= 2.0
+    rse[late, 0] = 0                      # one leg of four wrong from 2 s on: 25 % there
+    log = type("L", (), {"path": "synthetic", "ticks": {"t": t, "stance_pse": pse, "stance_rse": rse}})()
+    assert hm.stance_disagreement(log, 0.0, 2.0) == 0.0
+    assert hm.stance_disagreement(log, 2.0, 4.0) == pytest.approx(0.25)
+    assert hm.stance_disagreement(log, 1.0, 3.0) == pytest.approx(0.125, abs=1 / FS)
+    with pytest.raises(hyq_log.LogError):
+        hm.stance_disagreement(log, 10.0, 11.0)
+
+
+def test_stance_disagreement_bad_window_exits_2(capsys):
+    with pytest.raises(SystemExit) as e:
+        hm.main(["nowhere", "--stance-disagreement=161:159"])
+    assert e.value.code == 2 and "FROM < TO" in capsys.readouterr().err

@@ -9,6 +9,9 @@ RMSE over all ticks and channels of the phase. Smoothed curve: trailing moving
 average over one gait period.
 
 Usage: python -m hyqtools.hyq_metrics LOG_OR_DIR   prints the metrics recomputed from the log as JSON.
+       python -m hyqtools.hyq_metrics LOG_OR_DIR --stance-disagreement=FROM:TO[,FROM:TO...]
+           the fraction of leg-ticks in each window [s] where the RSE flags differ from the
+           PSE (gait clock) flags, both always computed whatever the arm.
 Exit status: 0 ok, 2 bad input.
 """
 import argparse
@@ -273,13 +276,41 @@ def trial_metrics(log, fs=hyq_log.TICK_HZ, geom=None):
     return res
 
 
+def stance_disagreement(log, t_from, t_to):
+    """Fraction of leg-ticks with t in [t_from, t_to) where stance_rse != stance_pse."""
+    t = log.ticks["t"]
+    m = (t >= t_from - 1e-9) & (t < t_to - 1e-9)
+    if not m.any():
+        raise hyq_log.LogError("no tick of %s in %g..%g s" % (log.path, t_from, t_to))
+    return float(np.mean(log.ticks["stance_rse"][m] != log.ticks["stance_pse"][m]))
+
+
+def parse_windows(text):
+    out = []
+    for part in text.split(","):
+        try:
+            a, b = (float(x) for x in part.split(":"))
+        except ValueError:
+            raise argparse.ArgumentTypeError("bad window %r: expected FROM:TO in s, e.g. 159:161" % part)
+        if not (math.isfinite(a) and math.isfinite(b) and a < b):
+            raise argparse.ArgumentTypeError("bad window %r: FROM < TO" % part)
+        out.append((a, b))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m hyqtools.hyq_metrics", description=__doc__.split("\n")[0])
     ap.add_argument("log", help="trial log (.lcmlog) or trial dir")
+    ap.add_argument("--stance-disagreement", type=parse_windows, metavar="FROM:TO[,...]",
+                    help="print the RSE/PSE flag disagreement per window instead of the metrics")
     args = ap.parse_args(argv)
     try:
         log = hyq_log.load_trial(args.log)
-        res = trial_metrics(log)
+        if args.stance_disagreement:
+            res = {"stance_disagreement": [{"from_s": a, "to_s": b, "fraction": stance_disagreement(log, a, b)}
+                                           for a, b in args.stance_disagreement]}
+        else:
+            res = trial_metrics(log)
     except hyq_log.LogError as e:
         sys.stderr.write("hyq_metrics: error: %s\n" % e)
         return 2
