@@ -33,17 +33,18 @@ bench-ctrl-icount: $(BUILD)/bench_bin/bench_ctrl
 	@cat $(BUILD)/bench/ctrl_icount.json
 
 # A 180 s target trot and a full 180 s trial, as a user runs them (their
-# summary.json: wall and CPU real-time factors, the loop's time shares), the
+# summary.json: wall and CPU real-time factors, the loop's time shares; the
+# trial three times, its speed the least CPU time of the three), the
 # 12-trial campaign on the local pool (2 jobs), and the campaign on Dask with a
 # real scheduler and 1, then 2 worker processes (test/bench/bench_dask.py).
 bench-trial: hyq_ctrl $(VENV)/.ok
 	@mkdir -p $(BUILD)/bench
 	./hyq_ctrl --hal=ode --mode=target --duration=180 --seed=1 --out=$(BUILD)/bench/target --no-plots --quiet
-	./hyq_ctrl --hal=ode --seed=1 --out=$(BUILD)/bench/trial --no-plots --quiet
+	@set -e; for k in 1 2 3; do ./hyq_ctrl --hal=ode --seed=1 --out=$(BUILD)/bench/trial$$k --no-plots --quiet; done
 	rm -rf $(BUILD)/bench/campaign $(BUILD)/bench/dask
 	$(PY) -m hyqtools.campaign --stance=pse,rse --seeds=1-6 --jobs=2 --out=$(BUILD)/bench/campaign > /dev/null
 	$(PY) test/bench/bench_dask.py $(BUILD)/bench/dask 1-4 > $(BUILD)/bench/dask.json.tmp
-	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial $(BUILD)/bench/campaign \
+	$(PY) test/bench/trial_bench_json.py $(BUILD)/bench/target $(BUILD)/bench/trial1,$(BUILD)/bench/trial2,$(BUILD)/bench/trial3 $(BUILD)/bench/campaign \
 	    $(BUILD)/bench/dask.json.tmp > $(BUILD)/bench/trial.json
 	@rm -f $(BUILD)/bench/dask.json.tmp
 	@cat $(BUILD)/bench/trial.json
