@@ -136,3 +136,15 @@ def test_stance_disagreement_bad_window_exits_2(capsys):
     with pytest.raises(SystemExit) as e:
         hm.main(["nowhere", "--stance-disagreement=161:159"])
     assert e.value.code == 2 and "FROM < TO" in capsys.readouterr().err
+
+
+def test_trunk_drift_is_the_least_squares_speed_and_the_mean_attitude():
+    t = np.arange(0, 10, 1 / FS)
+    pos = np.stack([0.02 * t + 0.001 * np.sin(2 * np.pi * 1.6 * t), -0.01 * t, 0.6 + 0 * t], axis=1)
+    rpy = np.stack([0.01 + 0 * t, -0.02 + 0.001 * np.sin(t), 0 * t], axis=1)
+    log = type("L", (), {"path": "synthetic", "ticks": {"t": t, "trunk_pos": pos, "trunk_rpy": rpy}})()
+    d = hm.trunk_drift(log, 2.0, 8.0)
+    assert d["vx_cm_s"] == pytest.approx(2.0, abs=0.01) and d["vy_cm_s"] == pytest.approx(-1.0, abs=1e-6)
+    assert d["roll_rad"] == pytest.approx(0.01) and d["pitch_rad"] == pytest.approx(-0.02, abs=2e-4)
+    with pytest.raises(hyq_log.LogError):
+        hm.trunk_drift(log, 20.0, 30.0)

@@ -12,6 +12,9 @@ Usage: python -m hyqtools.hyq_metrics LOG_OR_DIR   prints the metrics recomputed
        python -m hyqtools.hyq_metrics LOG_OR_DIR --stance-disagreement=FROM:TO[,FROM:TO...]
            the fraction of leg-ticks in each window [s] where the RSE flags differ from the
            PSE (gait clock) flags, both always computed whatever the arm.
+       python -m hyqtools.hyq_metrics LOG_OR_DIR --drift=FROM:TO[,FROM:TO...]
+           the trunk's drift in each window [s]: least-squares v_x, v_y [cm/s] of its world
+           position (in place it should stay put) and its mean roll and pitch [rad].
 Exit status: 0 ok, 2 bad input.
 """
 import argparse
@@ -285,6 +288,18 @@ def stance_disagreement(log, t_from, t_to):
     return float(np.mean(log.ticks["stance_rse"][m] != log.ticks["stance_pse"][m]))
 
 
+def trunk_drift(log, t_from, t_to):
+    """Least-squares trunk velocity (x, y) [cm/s] and mean roll, pitch [rad] over [t_from, t_to]."""
+    t = log.ticks["t"]
+    m = (t >= t_from - 1e-9) & (t <= t_to + 1e-9)
+    if m.sum() < 2:
+        raise hyq_log.LogError("fewer than 2 ticks of %s in %g..%g s" % (log.path, t_from, t_to))
+    p, rpy = log.ticks["trunk_pos"][m].astype(float), log.ticks["trunk_rpy"][m].astype(float)
+    vx, vy = (float(np.polyfit(t[m], p[:, k], 1)[0]) * 100.0 for k in (0, 1))
+    return {"from_s": t_from, "to_s": t_to, "vx_cm_s": vx, "vy_cm_s": vy,
+            "roll_rad": float(rpy[:, 0].mean()), "pitch_rad": float(rpy[:, 1].mean())}
+
+
 def parse_windows(text):
     out = []
     for part in text.split(","):
@@ -303,12 +318,18 @@ def main(argv=None):
     ap.add_argument("log", help="trial log (.lcmlog) or trial dir")
     ap.add_argument("--stance-disagreement", type=parse_windows, metavar="FROM:TO[,...]",
                     help="print the RSE/PSE flag disagreement per window instead of the metrics")
+    ap.add_argument("--drift", type=parse_windows, metavar="FROM:TO[,...]",
+                    help="print the trunk's drift (v_x, v_y, mean roll and pitch) per window instead of the metrics")
     args = ap.parse_args(argv)
     try:
         log = hyq_log.load_trial(args.log)
-        if args.stance_disagreement:
-            res = {"stance_disagreement": [{"from_s": a, "to_s": b, "fraction": stance_disagreement(log, a, b)}
-                                           for a, b in args.stance_disagreement]}
+        if args.stance_disagreement or args.drift:
+            res = {}
+            if args.stance_disagreement:
+                res["stance_disagreement"] = [{"from_s": a, "to_s": b, "fraction": stance_disagreement(log, a, b)}
+                                              for a, b in args.stance_disagreement]
+            if args.drift:
+                res["drift"] = [trunk_drift(log, a, b) for a, b in args.drift]
         else:
             res = trial_metrics(log)
     except hyq_log.LogError as e:
