@@ -44,10 +44,12 @@ def base_run(tmp_path_factory):
     return run
 
 
-def variant(base, tmp_path, drop=None, corrupt_line=None, node_view=None):
+def variant(base, tmp_path, drop=None, corrupt_line=None, node_view=None, edit=None):
     run = tmp_path / "run"
     shutil.copytree(base, run)
     lines = (run / "candump.log").read_text().splitlines(True)
+    if edit:
+        lines = edit(lines)
     if drop:
         a, b = drop
         lines = lines[:a] + ["DROPCOUNT: dropped %d CAN frames on 'vcan0' socket (total drops %d)\n" % (b - a, b - a)] \
@@ -67,6 +69,26 @@ def test_clean_capture_passes(base_run, tmp_path):
     p, r = variant(base_run, tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "HIL PASSED" in p.stdout and r["capture"]["capture_lost"] == 0
+
+
+def frame_id(line):
+    return int(line.split()[2].split("#")[0], 16)
+
+
+def test_node_frames_recorded_before_the_sync_they_answer_pass(base_run, tmp_path):
+    """On the VM's two-CPU vcan, candump once recorded the simulator's first three
+    answers to the first SYNC before that SYNC itself (the fan-out of one frame to
+    the sockets raced the other process's reply): the order per sender is what the
+    check compares, and it is intact."""
+    def overtake(lines):
+        sync = next(i for i, l in enumerate(lines) if frame_id(l) == 0x001)
+        answers = [i for i in range(sync + 1, len(lines)) if frame_id(lines[i]) not in CTRL_IDS][:3]
+        moved = [lines[i] for i in answers]
+        rest = [l for i, l in enumerate(lines) if i not in answers]
+        return rest[:sync] + moved + rest[sync:]
+    p, r = variant(base_run, tmp_path, edit=overtake)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "vcan frames == vbus frames   ok" in p.stdout
 
 
 def test_capture_loss_is_not_a_bus_error(base_run, tmp_path):

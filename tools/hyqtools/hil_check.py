@@ -39,15 +39,12 @@ import numpy as np
 from hyqtools import can_inspect, firmware_params, hyq_log
 
 
-def frames_from_first_sync(path):
-    out, seen = [], False
-    for t, arb, data, ext, rtr, err in can_inspect.read_log(path):
-        if err:
-            continue
-        seen = seen or arb == 0x001
-        if seen:
-            out.append((arb, bytes(data)))
-    return out
+def frames_of_log(path):
+    """Every frame of a log, in the log's order, as (id, data).  Not cut at the
+    first SYNC: on a multi-CPU vcan the other sender's first answers can reach
+    candump's socket before the SYNC they answer; the per-sender comparison keeps
+    the 4 ms (cyclic) frames only, which no sender sends before the first SYNC."""
+    return [(arb, bytes(data)) for t, arb, data, ext, rtr, err in can_inspect.read_log(path) if not err]
 
 
 def subsequence(a, b):
@@ -171,8 +168,8 @@ def main(argv=None):
 
     # Per sender: the controller's frames and the nodes' frames each in order
     # (on a real bus the two senders' frames interleave as timing has it).
-    a_all = frames_from_first_sync(os.path.join(run, "candump.log"))
-    b_all = frames_from_first_sync(os.path.join(run, "vbus.log"))
+    a_all = frames_of_log(os.path.join(run, "candump.log"))
+    b_all = frames_of_log(os.path.join(run, "vbus.log"))
     # ARM and heartbeats are left out: how often ARM is re-sent (and acknowledged
     # with heartbeats) depends on when the simulator process came up.
     cyclic = {m.frame_id for m in db.messages if m.cycle_time == 4}
