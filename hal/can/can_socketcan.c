@@ -226,9 +226,14 @@ int can_socketcan_open(can_transport_t *t, const char *ifname, char *err, size_t
     struct ifreq mtu = ifr; /* (a separate request: ifr_mtu and ifr_ifindex share a union) */
     const int fd_on = ioctl(fd, SIOCGIFMTU, &mtu) == 0 && mtu.ifr_mtu >= (int)CANFD_MTU &&
                       setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on)) == 0;
-    /* A deep receive buffer: a lock-step tick is ~20 frames, a burst must not drop. */
+    /* A deep receive buffer: a lock-step tick is ~20 frames, a burst must not
+     * drop.  The kernel caps SO_RCVBUF at net.core.rmem_max (208 KiB by
+     * default: a few hundred CAN frames, since each costs ~1 KiB of skb);
+     * SO_RCVBUFFORCE goes past the cap where the process may (CAP_NET_ADMIN),
+     * and drops are counted either way (SO_RXQ_OVFL: rx_overflow). */
     const int rcvbuf = 1 << 20;
-    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+    if (setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof(rcvbuf)) != 0)
+        setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
     struct sockaddr_can addr;
     memset(&addr, 0, sizeof(addr));
     addr.can_family = AF_CAN;

@@ -275,8 +275,11 @@ def test_replayed_frames_with_cansend_are_rejected_and_a_sustained_replay_trips_
     n = 21 * 16                                           # replayed frames of each message
     c = json.loads((tmp_path / "c.json").read_text())
     s = json.loads((tmp_path / "sim.json").read_text())
-    assert c["stale"] + c["bad_crc"] == n and c["rejected"] == n, c
-    assert s["stale"] + s["bad_crc"] == n and s["rejected"] == n, s
+    # a frame the kernel dropped from a full receive queue never reached the
+    # check: say so first (the socket asks for a 1 MiB queue, SO_RCVBUFFORCE)
+    assert c["rx_overflow"] == 0 and s["rx_overflow"] == 0, (json.dumps(c), json.dumps(s))
+    assert c["stale"] + c["bad_crc"] == n and c["rejected"] == n, json.dumps(c)
+    assert s["stale"] + s["bad_crc"] == n and s["rejected"] == n, json.dumps(s)
     assert c["frame_flood"] and s["frame_flood"]
     h = json.loads((tmp_path / "c" / "summary.json").read_text())["hal_health"]
     assert "FRAME_FLOOD" in {f["name"] for f in h["faults"]}
