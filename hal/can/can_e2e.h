@@ -1,7 +1,7 @@
 /*
  * can_e2e.h - end-to-end protection of every bus frame: AUTOSAR E2E profile 2
  * over the frame extended by a freshness value, the control tick it belongs to
- * (docs/reference/conventions.md §3).
+ * (docs/reference/practices.md §3).
  *
  *   byte 0          CRC-8/AUTOSAR: poly 0x2F, init 0xFF, xorout 0xFF, not
  *                   reflected (check value over "123456789" = 0xDF), computed
@@ -18,7 +18,7 @@
  * 2^24 ticks by test/c/test_can_freshness.c); older pairs collide with
  * probability 1/256.  The counter of a message sent once per tick is the tick
  * mod 16 -- the truncated freshness value the receiver completes from its own
- * clock, as AUTOSAR SecOC does (docs/reference/conventions.md §3).  The CRC
+ * clock, as AUTOSAR SecOC does (docs/reference/practices.md §3).  The CRC
  * covers the packed wire bytes, never an in-memory struct.  Sender and
  * receiver (controller, simulator nodes) use this one file.  Firmware C.
  */
@@ -49,7 +49,7 @@ uint8_t hyq_e2e_crc(const uint8_t *payload, size_t len, uint8_t data_id, uint32_
 void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t counter, uint32_t fv);
 
 /* Sequence rules (tolerant, opendbc's leaky bucket;
- * docs/reference/conventions.md §6): every message keeps a
+ * docs/reference/practices.md §6): every message keeps a
  * bucket of wrong counters, +1 for each unexpected counter or lost frame,
  * -1 for each expected one, clamped to [0, MAX_WRONG_COUNTERS].  A frame that
  * would be accepted while the bucket is full is refused
@@ -69,7 +69,7 @@ void hyq_e2e_protect(uint8_t *payload, size_t len, uint8_t data_id, uint8_t coun
  *                                 reference kept; two such frames in sequence
  *                                 (a long loss) re-synchronise, the second accepted */
 #define HYQ_E2E_MAX_DELTA_COUNTER 7u   /* forward jumps up to this are losses, beyond: out of sequence */
-#define HYQ_E2E_MAX_WRONG_COUNTERS 5u  /* opendbc's limit (docs/reference/conventions.md §6) */
+#define HYQ_E2E_MAX_WRONG_COUNTERS 5u  /* opendbc's limit (docs/reference/practices.md §6) */
 /* Flood bucket: +1 per frame of a message rejected as stale, repeated, with a
  * bad CRC or a bad MAC, -1 per accepted frame; full = more rejected frames
  * than genuine ones for a while (a replay or forgery attack, a babbling

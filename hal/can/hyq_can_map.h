@@ -14,7 +14,7 @@
  * signal in the others (SYNC, ARM: the whole tick; heartbeats: its low byte)
  * -- and the receiver completes it to the latest tick with those low bits,
  * up to its own (AUTOSAR SecOC's truncated freshness value,
- * docs/reference/conventions.md §3); the CRC is over that full tick (can_e2e.h).
+ * docs/reference/practices.md §3); the CRC is over that full tick (can_e2e.h).
  *
  * Receive rule: a frame is acted upon only if hyq_can_accept() returns an
  * index >= 0.  In this order, and each counted once in hyq_can_rx_stats_t:
@@ -87,7 +87,7 @@ typedef enum {
 #define HYQ_CAN_REJ_LOWEST HYQ_CAN_REJ_BAD_MAC
 
 /* Message authentication (--bus-auth, AUTOSAR SecOC style:
- * docs/reference/conventions.md §3): the MAC the host (OpenSSL,
+ * docs/reference/practices.md §3): the MAC the host (OpenSSL,
  * hal/can/can_auth.h) or the target (firmware/aes128_cmac.h) provides.
  * tag = AES-128-CMAC(key, msg), 16 bytes, of which the first
  * HYQ_CAN_MAC_BYTES are sent; returns 0, or -1 (then nothing is trusted). */
