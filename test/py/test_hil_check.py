@@ -21,6 +21,11 @@ CTRL_IDS = {0x001, 0x002, 0x003, 0x022, 0x042, 0x062, 0x082}   # SYNC ARM HEARTB
 N_NODES = 6
 
 
+def frame_id(line):
+    """The CAN id of a candump log line: "(t) iface ID#DATA"."""
+    return int(line.split()[2].split("#")[0], 16)
+
+
 @pytest.fixture(scope="module")
 def base_run(tmp_path_factory):
     if not CTRL.exists():
@@ -32,7 +37,7 @@ def base_run(tmp_path_factory):
                        capture_output=True)
     shutil.copytree(run / "vbus", run / "ctrl")
     lines = (run / "vbus.log").read_text().splitlines(True)
-    ctrl_n = sum(1 for l in lines if int(l.split()[2].split("#")[0], 16) in CTRL_IDS)
+    ctrl_n = sum(1 for l in lines if frame_id(l) in CTRL_IDS)
     node_n = len(lines) - ctrl_n
     (run / "candump.log").write_text("".join(lines))
     zero = dict(rejected=0, lost=0, rx_overflow=0, unknown_id=0, bad_crc=0)
@@ -69,10 +74,6 @@ def test_clean_capture_passes(base_run, tmp_path):
     p, r = variant(base_run, tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "HIL PASSED" in p.stdout and r["capture"]["capture_lost"] == 0
-
-
-def frame_id(line):
-    return int(line.split()[2].split("#")[0], 16)
 
 
 def test_node_frames_recorded_before_the_sync_they_answer_pass(base_run, tmp_path):

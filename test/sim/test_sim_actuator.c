@@ -111,10 +111,9 @@ static void test_ideal_source_without_bandwidth(void **state)
 }
 
 /* Full torque abducting LF HAA: its 1 rad of travel is enough to pass 12 rad/s. */
-static double peak_haa_speed(int velocity_limits, double *physics_dt)
+static double peak_haa_speed(int velocity_limits)
 {
     world_options_t c = test_config();
-    *physics_dt = c.physics_dt;
     c.velocity_limits = velocity_limits;
     c.substeps = 1;
     hyq_sim_t *s = rig(&c);
@@ -136,8 +135,8 @@ static double peak_haa_speed(int velocity_limits, double *physics_dt)
 static void test_velocity_limit(void **state)
 {
     (void)state;
-    double dt;
-    const double free_peak = peak_haa_speed(0, &dt), limited_peak = peak_haa_speed(1, &dt);
+    const double dt = test_config().physics_dt;
+    const double free_peak = peak_haa_speed(0), limited_peak = peak_haa_speed(1);
     assert_true(free_peak > 1.2 * kVelocity[0]);
     /* Limited: the torque is cut once the limit is passed, so the overshoot is
      * what one physics step of full torque (plus the swinging shank) adds:

@@ -172,7 +172,8 @@ def main(argv=None):
     b_all = frames_of_log(os.path.join(run, "vbus.log"))
     # ARM and heartbeats are left out: how often ARM is re-sent (and acknowledged
     # with heartbeats) depends on when the simulator process came up.
-    cyclic = {m.frame_id for m in db.messages if m.cycle_time == 4}
+    tick_ms = round(1000.0 / firmware_params.TICK_HZ)
+    cyclic = {m.frame_id for m in db.messages if m.cycle_time == tick_ms}
     recorded = {"controller": sum(ins.count[m.name] for m in db.messages if m.frame_id in ctrl_ids),
                 "nodes": sum(ins.count[m.name] for m in db.messages if m.frame_id not in ctrl_ids)}
     capture_lost = {"controller": cs["tx_frames"] - recorded["controller"], "nodes": ss["tx_frames"] - recorded["nodes"]}

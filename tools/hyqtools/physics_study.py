@@ -23,6 +23,7 @@ import csv
 import json
 import math
 import os
+import random
 import sys
 import time
 from pathlib import Path
@@ -106,7 +107,6 @@ def median(vals):
 def noise_allowance(vals):
     """NOISE_Z * sqrt(2) * the bootstrap standard error of the median of vals
     (the reference cell's values over its seeds); None if fewer than 2."""
-    import random
     v = [x for x in vals if x is not None and math.isfinite(x)]
     if len(v) < 2:
         return None
