@@ -81,3 +81,53 @@ def test_rule_2_allows_the_seed_noise_of_the_reference_median_and_no_more():
     c = ps.compare_cell(inside, ref, rule=2)
     assert c["checks"]["phase_slip_final_rad"] and c["phase_slip_final_rad_allow"] == allow
     assert not ps.compare_cell(shifted(1.1 * allow), ref, rule=2)["checks"]["phase_slip_final_rad"]
+
+
+def _ref_cell(n=20, **kw):
+    base = {"fell": False, "lost_gait": False, "status": "ok", "nrmse_test": 0.1, "drift_cm_s": 0.4}
+    return [dict(base, seed=s, **kw) for s in range(n)]
+
+
+def test_rule_3_holds_the_trunk_drift_to_half_a_cm_per_s():
+    ref = _ref_cell()
+    assert ps.compare_cell([dict(r, drift_cm_s=0.85) for r in ref], ref, rule=3)["checks"]["drift_cm_s"]
+    drifting = ps.compare_cell([dict(r, drift_cm_s=2.0) for r in ref], ref, rule=3)
+    assert not drifting["checks"]["drift_cm_s"] and not drifting["pass"]
+    assert "drift_cm_s" not in ps.compare_cell([dict(r, drift_cm_s=2.0) for r in ref], ref, rule=2)["checks"]
+
+
+def test_rule_3_counts_failures_near_the_breaking_point_and_seeds_elsewhere():
+    # the reference fails in 4 seeds, the candidate in 4 others: 12 of 20 seeds alike
+    ref = [dict(r, fell=r["seed"] < 4) for r in _ref_cell()]
+    other_seeds = [dict(r, fell=16 <= r["seed"]) for r in _ref_cell()]
+    c = ps.compare_cell(other_seeds, ref, rule=3)
+    assert c["fall_same"] == 12 and c["checks"]["fall"] and (c["failed"], c["failed_ref"]) == (4, 4)
+    assert not ps.compare_cell(other_seeds, ref, rule=2)["checks"]["fall"]
+    many = [dict(r, fell=r["seed"] < 13) for r in _ref_cell()]            # 13 of 20 against 4: p < 0.05
+    assert not ps.compare_cell(many, ref, rule=3)["checks"]["fall"]
+    # a reference that never fails keeps the per-seed check: 4 falls out of nothing fail
+    calm = _ref_cell()
+    assert not ps.compare_cell([dict(r, fell=r["seed"] < 4) for r in calm], calm, rule=3)["checks"]["fall"]
+    # lost gait counts as a failure
+    lost = [dict(r, lost_gait=r["seed"] < 13) for r in _ref_cell()]
+    assert ps.compare_cell(lost, ref, rule=3)["failed"] == 13
+
+
+def test_the_experiments_verdict_follows_the_registered_rule():
+    from hyqtools import campaign_stats as cs
+
+    def arms(pse, rse):
+        return {"pse": [dict(r, fell=r["seed"] < pse) for r in _ref_cell()],
+                "rse": [dict(r, fell=r["seed"] < rse) for r in _ref_cell()]}
+    assert cs.verdict(arms(1, 8)) == "reproduced"           # p = 0.020
+    assert cs.verdict(arms(0, 4)) == "not reproduced"       # p = 0.106
+    assert cs.verdict(arms(3, 12)) == "not reproduced"      # significant, but PSE fails in 3 > 2
+    assert cs.verdict(arms(8, 1)) == "reversed"
+    assert cs.verdict({"pse": arms(1, 8)["pse"]}) is None
+
+
+def test_warm_settings_parse_and_name_apart():
+    assert ps.parse_settings("0.0005:10,0.002:6:warm") == [(0.0005, 10, "debian"), (0.002, 6, "warm")]
+    assert ps.setting_name(0.002, 6, "warm") == "dt2ms-it6-warm" and ps.setting_name(0.001, 6) == "dt1ms-it6"
+    with pytest.raises(ps.campaign.UsageError):
+        ps.parse_settings("0.001:6,0.002:6:cold")

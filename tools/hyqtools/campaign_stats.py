@@ -95,6 +95,26 @@ def fisher_failures(rows_by_arm):
     return {"table": table, "odds_ratio": float(odds), "p_value": float(p)}
 
 
+# docs/experiment.md, "Decision rule": the paper's result in one condition.
+VERDICT_P = 0.05
+VERDICT_PSE_MAX_FAILURES = 2
+
+
+def verdict(rows_by_arm):
+    """'reproduced' (RSE fails more often than PSE, Fisher p < 0.05, and PSE fails in at most
+    2 trials), 'reversed' (PSE fails more often, p < 0.05) or 'not reproduced'; None without
+    both arms."""
+    f = fisher_failures(rows_by_arm)
+    if not all(rows_by_arm.get(a) for a in STANCES):
+        return None
+    if f is None or f["p_value"] >= VERDICT_P:
+        return "not reproduced"
+    (pse, _), (rse, _) = f["table"]
+    if rse > pse:
+        return "reproduced" if pse <= VERDICT_PSE_MAX_FAILURES else "not reproduced"
+    return "reversed"
+
+
 def fmt_ci(ci, spec="%.4g"):
     est, lo, hi = ci
     return "-" if est is None else (spec + " [" + spec + ", " + spec + "]") % (est, lo, hi)

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Convergence study of the simulator's physics step and QuickStep iterations.
 
-  python -m hyqtools.physics_study --out=DIR [--rule=1|2] [--settings=DT:ITERS,...] [--seeds=1-20]
-              [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [-- CTRL-OPTIONS]
+  python -m hyqtools.physics_study --out=DIR [--rule=1|2|3] [--settings=DT:ITERS[:warm],...] [--seeds=1-20]
+              [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [--warm-ode=DIR] [-- CTRL-OPTIONS]
+  python -m hyqtools.physics_study --combine=DIR,DIR...
 
 Runs the default 180 s trial (./hyq_ctrl --hal=ode) for every setting x arm x
 speed x seed through hyqtools.campaign's executor, then compares each setting
@@ -11,7 +12,13 @@ iterations) per arm and speed against the tolerances of docs/simulator.md
 ("Physics step: the convergence study"), fixed before each study was run:
 rule 1 (study 1) the fixed tolerances alone; rule 2 (study 2) each of those
 tolerances or the seed-noise allowance of the reference's median, whichever is
-larger (docs/simulator.md says why the rule was revised and when).
+larger (docs/simulator.md says why the rule was revised and when); rule 3
+(study 3) rule 2 plus the trunk's drift, a fall check fit for a condition near
+the arms' breaking point, and the experiment's verdict (PSE against RSE).
+A setting DT:ITERS:warm runs the same ./hyq_ctrl on the warm-started ODE of
+tools/build_ode.sh (--warm-ode, loaded in place of Debian's libode).
+--combine names the cheapest setting that passed in every one of several
+studies (the same settings run under different CTRL-OPTIONS).
 Writes DIR/results.csv (one row per trial), DIR/study.json and DIR/table.md (the
 table docs/simulator.md keeps).  The cheapest setting that meets every
 tolerance in every cell is named at the end.
@@ -28,7 +35,7 @@ import sys
 import time
 from pathlib import Path
 
-from hyqtools import campaign
+from hyqtools import campaign, campaign_stats
 from hyqtools.paths import REPO_ROOT
 
 DEFAULT_SETTINGS = "0.0005:10,0.001:6,0.002:6,0.002:4"
@@ -51,38 +58,58 @@ TOL_SLIP_REL, TOL_SLIP_ABS = 0.25, 1.0   # |median foot slip - reference| < max(
 NOISE_Z = 1.96
 NOISE_BOOT = 2000
 NOISE_BOOT_SEED = 20261216
-RULES = (1, 2)
+
+# Rule 3 (study 3), written down after study 2 and before study 3 ran
+# (docs/simulator.md, "Study 3"): rule 2, and
+#  * drift: |median test-phase trunk speed over the ground - reference| <
+#    max(TOL_DRIFT_SPEED_CM_S, the noise allowance), over the trials that did not fall;
+#  * fall: the per-seed check of rule 1, or, in a cell where the reference fails
+#    (falls or loses the gait) in at least NEAR_BREAKING_MIN_FAILURES trials,
+#    failures not told apart from the reference's by Fisher's exact test
+#    (two-sided p >= FALL_FISHER_P): near the breaking point which seeds fail
+#    changes with any perturbation, how many should not;
+#  * verdict: at every speed, the experiment's verdict of PSE against RSE
+#    (campaign_stats.verdict, docs/experiment.md) is the reference's.
+TOL_DRIFT_SPEED_CM_S = 0.5
+NEAR_BREAKING_MIN_FAILURES = 2
+FALL_FISHER_P = 0.05
+RULES = (1, 2, 3)
+BUILDS = ("debian", "warm")
 
 PHASES = ("train", "closing", "test")
-FIELDS = ("dt", "iters", "stance", "speed", "seed", "status", "fell", "fall_time_s",
+FIELDS = ("dt", "iters", "build", "stance", "speed", "seed", "status", "fell", "fall_time_s", "lost_gait",
           "nrmse_train", "nrmse_closing", "nrmse_test", "test_freq_hz", "phase_slip_final_rad",
-          "stance_grf_n", "foot_slip_mm_s", "wall_s", "dir")
+          "stance_grf_n", "foot_slip_mm_s", "drift_cm_s", "wall_s", "dir")
 
 
 def parse_settings(text):
+    """'DT:ITERS[:warm],...' -> [(dt, iters, build)], build 'debian' (the system's libode) or 'warm'."""
     out = []
     for part in text.split(","):
+        f = part.split(":")
         try:
-            dt, it = part.split(":")
-            dt, it = float(dt), int(it)
+            if len(f) not in (2, 3) or (len(f) == 3 and f[2] not in BUILDS):
+                raise ValueError
+            dt, it, build = float(f[0]), int(f[1]), (f[2] if len(f) == 3 else "debian")
         except ValueError:
-            raise campaign.UsageError("bad setting %r: expected DT:ITERS, e.g. 0.002:4" % part)
+            raise campaign.UsageError("bad setting %r: expected DT:ITERS or DT:ITERS:warm, e.g. 0.002:4" % part)
         if not (dt > 0 and it >= 1):
             raise campaign.UsageError("bad setting %r: DT > 0, ITERS >= 1" % part)
-        out.append((dt, it))
+        out.append((dt, it, build))
     if len(out) < 2:
         raise campaign.UsageError("--settings needs the reference and at least one candidate")
     return list(dict.fromkeys(out))
 
 
-def setting_name(dt, it):
-    return "dt%gms-it%d" % (dt * 1e3, it)
+def setting_name(dt, it, build="debian"):
+    return "dt%gms-it%d%s" % (dt * 1e3, it, "" if build == "debian" else "-" + build)
 
 
 def read_row(spec, base):
     """base: the campaign executor's row; adds what the study compares from summary.json."""
-    row = {k: base.get(k) for k in ("stance", "seed", "speed", "status", "fell", "fall_time_s", "wall_s", "dir")}
-    row.update(dt=spec["dt"], iters=spec["iters"])
+    row = {k: base.get(k) for k in ("stance", "seed", "speed", "status", "fell", "fall_time_s", "lost_gait",
+                                    "wall_s", "dir")}
+    row.update(dt=spec["dt"], iters=spec["iters"], build=spec["build"])
     try:
         with open(os.path.join(spec["dir"], "summary.json")) as f:
             s = json.load(f)
@@ -92,8 +119,29 @@ def read_row(spec, base):
     for p in PHASES:
         row["nrmse_" + p] = nr.get(p)
     row.update(test_freq_hz=gait.get("test_freq_hz"), phase_slip_final_rad=gait.get("phase_slip_final_rad"),
-               stance_grf_n=gait.get("stance_grf_mean_n"), foot_slip_mm_s=gait.get("foot_slip_mm_s"))
+               stance_grf_n=gait.get("stance_grf_mean_n"), foot_slip_mm_s=gait.get("foot_slip_mm_s"),
+               test_phase=(s.get("phases") or {}).get("test"))
     return row
+
+
+def test_drift(trial_dir, phase):
+    """The trunk's speed over the ground [cm/s] during the test phase (least squares,
+    hyq_metrics.trunk_drift), or None if the trial fell or has no log."""
+    from hyqtools import hyq_log, hyq_metrics
+    try:
+        d = hyq_metrics.trunk_drift(hyq_log.load_trial(trial_dir), phase[0], phase[1])
+    except (hyq_log.LogError, OSError, TypeError, IndexError):
+        return None
+    return math.hypot(d["vx_cm_s"], d["vy_cm_s"])
+
+
+def add_drift(rows, jobs):
+    """drift_cm_s of every trial that did not fall, jobs logs at a time."""
+    from concurrent.futures import ProcessPoolExecutor
+    todo = [r for r in rows if r.get("fell") is False and r.get("test_phase")]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for r, v in zip(todo, pool.map(test_drift, [r["dir"] for r in todo], [r["test_phase"] for r in todo])):
+            r["drift_cm_s"] = v
 
 
 def median(vals):
@@ -117,15 +165,30 @@ def noise_allowance(vals):
     return NOISE_Z * math.sqrt(2.0) * se
 
 
+def fall_check(pairs, rule):
+    """(passes, extra figures) of the fall check over (candidate, reference) rows of one cell."""
+    same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
+    per_seed = len(pairs) > 0 and same >= math.ceil(TOL_FALL_SAME_MIN * len(pairs))
+    if rule < 3:
+        return per_seed, {}
+    fails = [sum(campaign_stats.failed(x[k]) for x in pairs) for k in (0, 1)]
+    _, p = campaign_stats.fisher_exact([[fails[0], len(pairs) - fails[0]], [fails[1], len(pairs) - fails[1]]])
+    near = fails[1] >= NEAR_BREAKING_MIN_FAILURES
+    return per_seed or (near and p >= FALL_FISHER_P), {"failed": fails[0], "failed_ref": fails[1], "fall_p": p}
+
+
 def compare_cell(cand, ref, rule=2):
     """cand, ref: rows of one arm and speed, any order.  -> dict of figures and checks.
-    rule 1: the fixed tolerances; rule 2: each or the reference's noise allowance."""
+    rule 1: the fixed tolerances; rule 2: each or the reference's noise allowance;
+    rule 3: rule 2 with the drift and the near-breaking-point fall check."""
     by_seed = {r["seed"]: r for r in ref}
     pairs = [(c, by_seed[c["seed"]]) for c in cand if c["seed"] in by_seed]
     same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
     out = {"seeds": len(pairs), "fell": sum(bool(c.get("fell")) for c, _ in pairs),
            "fell_ref": sum(bool(r.get("fell")) for _, r in pairs), "fall_same": same}
-    checks = {"fall": len(pairs) > 0 and same >= math.ceil(TOL_FALL_SAME_MIN * len(pairs))}
+    fall_ok, fall_figures = fall_check(pairs, rule)
+    out.update(fall_figures)
+    checks = {"fall": fall_ok}
 
     def med(rows, key):
         return median(r.get(key) for r in rows)
@@ -153,6 +216,8 @@ def compare_cell(cand, ref, rule=2):
     rel("phase_slip_final_rad", 0.0, TOL_DRIFT_RAD)
     rel("stance_grf_n", TOL_GRF_REL)
     rel("foot_slip_mm_s", TOL_SLIP_REL, TOL_SLIP_ABS)
+    if rule >= 3:
+        rel("drift_cm_s", 0.0, TOL_DRIFT_SPEED_CM_S)
     out["checks"] = checks
     out["pass"] = all(checks.values())
     return out
@@ -178,27 +243,35 @@ def allowance_rows(settings, cells):
     first = cells[setting_name(*settings[1])]
     L = ["Allowance per cell (rule 2: max(fixed tolerance, %.2f * sqrt(2) * bootstrap SE of the reference median)):"
          % NOISE_Z, "",
-         "| arm | speed | NRMSE train / closing / test | freq Hz | phase slip rad | stance GRF N | slip mm/s |",
-         "|---|---|---|---|---|---|---|"]
+         "| arm | speed | NRMSE train / closing / test | freq Hz | phase slip rad | stance GRF N | slip mm/s | drift cm/s |",
+         "|---|---|---|---|---|---|---|---|"]
     for key, c in first.items():
         arm, speed = key.split("@")
-        L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+        L.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
             arm.upper(), speed, " / ".join(_f(c.get("nrmse_" + p + "_allow"), "%.4f") for p in PHASES),
             _f(c.get("test_freq_hz_allow"), "%.3f"), _f(c.get("phase_slip_final_rad_allow"), "%.3f"),
-            _f(c.get("stance_grf_n_allow"), "%.1f"), _f(c.get("foot_slip_mm_s_allow"), "%.2f")))
+            _f(c.get("stance_grf_n_allow"), "%.1f"), _f(c.get("foot_slip_mm_s_allow"), "%.2f"),
+            _f(c.get("drift_cm_s_allow"), "%.2f")))
     return L + [""]
 
 
-def table_md(settings, cells, noise, cpu, rule=2):
+def table_md(settings, cells, noise, cpu, rule=2, verdicts=None):
     head = ("| setting | arm | speed | fell (ref) | fall same | NRMSE train / closing / test (ref) | "
             "freq Hz (ref) | phase slip rad (ref) | stance GRF N (ref) | slip mm/s (ref) | pass |")
+    if rule >= 3:
+        head = head.replace("| fall same |", "| fall same | failed (ref), p |").replace(
+            "| pass |", "| drift cm/s (ref) | pass |")
     L = [head, "|" + "---|" * (head.count("|") - 1)]
-    for (dt, it) in settings[1:]:
-        for key, c in cells[setting_name(dt, it)].items():
+    for setting in settings[1:]:
+        for key, c in cells[setting_name(*setting)].items():
             arm, speed = key.split("@")
             fails = [k for k, ok in c["checks"].items() if not ok]
-            L.append("| %s | %s | %s | %d (%d) | %d/%d | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s |" % (
-                setting_name(dt, it), arm.upper(), speed, c["fell"], c["fell_ref"], c["fall_same"], c["seeds"],
+            fall3 = (" %d (%d), %.2f |" % (c["failed"], c["failed_ref"], c["fall_p"])) if rule >= 3 else ""
+            drift3 = (" %s (%s) |" % (_f(c.get("drift_cm_s"), "%.2f"), _f(c.get("drift_cm_s_ref"), "%.2f"))
+                      if rule >= 3 else "")
+            L.append(("| %s | %s | %s | %d (%d) | %d/%d |" + fall3 + " %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) |"
+                      + drift3 + " %s |") % (
+                setting_name(*setting), arm.upper(), speed, c["fell"], c["fell_ref"], c["fall_same"], c["seeds"],
                 " / ".join(_f(c.get("nrmse_" + p), "%.4f") for p in PHASES),
                 " / ".join(_f(c.get("nrmse_" + p + "_ref"), "%.4f") for p in PHASES),
                 _f(c.get("test_freq_hz"), "%.3f"), _f(c.get("test_freq_hz_ref"), "%.3f"),
@@ -207,6 +280,16 @@ def table_md(settings, cells, noise, cpu, rule=2):
                 _f(c.get("foot_slip_mm_s"), "%.2f"), _f(c.get("foot_slip_mm_s_ref"), "%.2f"),
                 "yes" if c["pass"] else "no: " + ", ".join(fails)))
     L.append("")
+    if verdicts:
+        L.append("The experiment's verdict, PSE against RSE (docs/experiment.md), per speed; rule 3 asks the "
+                 "reference's:")
+        L.append("")
+        L += ["| setting | speed | failures PSE / RSE | verdict (reference's) | pass |", "|---|---|---|---|---|"]
+        for name, per_speed in verdicts.items():
+            for speed, v in per_speed.items():
+                L.append("| %s | %s | %d / %d | %s (%s) | %s |" % (name, speed, v["pse"], v["rse"], v["verdict"],
+                                                                 v["verdict_ref"], "yes" if v["pass"] else "no"))
+        L.append("")
     if rule >= 2:
         L += allowance_rows(settings, cells)
     L.append("Seeds alone (the reference, odd minus even seeds; not part of the decision):")
@@ -229,11 +312,16 @@ def build_parser():
     ap = argparse.ArgumentParser(prog="python -m hyqtools.physics_study", description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n".join(__doc__.split("\n")[2:]))
-    ap.add_argument("--out", required=True, help="study dir (created)")
+    ap.add_argument("--out", help="study dir (created)")
     ap.add_argument("--rule", type=int, choices=RULES, default=2,
-                    help="decision rule: 1 the fixed tolerances (study 1), 2 each or the seed-noise allowance (default 2)")
+                    help="decision rule: 1 the fixed tolerances (study 1), 2 each or the seed-noise allowance "
+                         "(default 2), 3 rule 2 with drift, near-breaking-point falls and the verdict (study 3)")
     ap.add_argument("--settings", default=DEFAULT_SETTINGS,
-                    help="DT:ITERS,... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
+                    help="DT:ITERS[:warm],... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
+    ap.add_argument("--warm-ode", default=str(REPO_ROOT / "build" / "ode"),
+                    help="the warm-started ODE of tools/build_ode.sh, for :warm settings (default build/ode)")
+    ap.add_argument("--combine", metavar="DIR,DIR...",
+                    help="no trials: the cheapest setting that passed in every one of these studies")
     ap.add_argument("--seeds", default="1-20", help="seeds (default 1-20)")
     ap.add_argument("--stance", default="pse,rse", help="arms (default pse,rse)")
     ap.add_argument("--speeds", default="0,0.25", help="treadmill speeds [m/s] (default 0,0.25)")
@@ -243,10 +331,58 @@ def build_parser():
     return ap
 
 
+def verdict_checks(settings, rows_of, stances, speeds):
+    """Rule 3: per candidate and speed, the experiment's verdict against the reference's."""
+    if not all(st in stances for st in campaign_stats.STANCES):
+        return {}
+
+    def verdict(rows, v):
+        by_arm = {st: [r for r in rows if r["stance"] == st and r["speed"] == v] for st in campaign_stats.STANCES}
+        fails = {st: campaign_stats.arm_failures(by_arm[st])[0] for st in by_arm}
+        return campaign_stats.verdict(by_arm), fails
+    out = {}
+    for setting in settings[1:]:
+        out[setting_name(*setting)] = {}
+        for v in speeds:
+            vc, fails = verdict(rows_of(*setting), v)
+            vr, _ = verdict(rows_of(*settings[0]), v)
+            out[setting_name(*setting)]["%g" % v] = {"verdict": vc, "verdict_ref": vr, "pass": vc == vr, **fails}
+    return out
+
+
+def combine(dirs):
+    """The cheapest setting that passed in every study of dirs (CPU from the first)."""
+    studies = []
+    for d in dirs:
+        try:
+            studies.append(json.loads((Path(d) / "study.json").read_text()))
+        except (OSError, ValueError) as e:
+            raise campaign.UsageError("%s: no study.json (%s)" % (d, e))
+    names = set(studies[0]["pass"])
+    if any(set(st["pass"]) != names for st in studies):
+        raise campaign.UsageError("the studies do not compare the same settings")
+    passing = [n for n in names if all(st["pass"][n] for st in studies)]
+    cpu = studies[0]["cpu_per_trial_s"]
+    for n in sorted(names, key=lambda n: cpu[n]):
+        sys.stdout.write("%-22s %s  (%.2f s per trial)\n" % (n, "passed in all" if n in passing else "failed: " + ", ".join(
+            d for d, st in zip(dirs, studies) if not st["pass"][n]), cpu[n]))
+    best = min(passing, key=lambda n: cpu[n]) if passing else None
+    sys.stdout.write("cheapest setting within the tolerances in every study: %s\n" % (best or "none"))
+    return best
+
+
 def main(argv=None):
     argv, extra = campaign.split_ctrl_options(argv)
     ap = build_parser()
     a = ap.parse_args(argv)
+    if a.combine:
+        try:
+            combine(a.combine.split(","))
+        except campaign.UsageError as e:
+            ap.error(str(e))
+        return 0
+    if not a.out:
+        ap.error("--out is required (or --combine)")
     try:
         settings = parse_settings(a.settings)
         seeds = campaign.parse_int_list(a.seeds, "--seeds")
@@ -256,6 +392,10 @@ def main(argv=None):
             raise campaign.UsageError("--jobs must be at least 1")
         if not os.access(a.ctrl, os.X_OK):
             raise campaign.UsageError("trial program %s is missing (build it: make sim)" % a.ctrl)
+        warm_lib = Path(a.warm_ode) / "lib"
+        if any(b == "warm" for _, _, b in settings) and not (warm_lib / "libode.so").exists():
+            raise campaign.UsageError("no warm-started ODE in %s (build it: tools/build_ode.sh %s)"
+                                      % (a.warm_ode, a.warm_ode))
     except campaign.UsageError as e:
         ap.error(str(e))
     from hyqtools.hyq_progress import Progress
@@ -263,10 +403,12 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     jobs = []
     # The reference's trials first: they are the longest, and the pool then ends on short ones.
-    for dt, it in settings:
-        for spec in campaign.expand_grid(stances, seeds, speeds, [None], out / setting_name(dt, it)):
-            spec.update(dt=dt, iters=it)
+    for dt, it, build in settings:
+        for spec in campaign.expand_grid(stances, seeds, speeds, [None], out / setting_name(dt, it, build)):
+            spec.update(dt=dt, iters=it, build=build)
             cmd = campaign.trial_command(a.ctrl, spec, ["--physics-dt=%g" % dt, "--quickstep-iters=%d" % it] + extra)
+            if build == "warm":   # the same program on the other libode (same soname)
+                cmd = ["env", "LD_LIBRARY_PATH=%s" % warm_lib.resolve()] + cmd
             jobs.append((spec, cmd))
     t0 = time.monotonic()
     try:
@@ -276,28 +418,32 @@ def main(argv=None):
         return 130
     wall = time.monotonic() - t0
     rows = [read_row(spec, b) for (spec, _), b in zip(jobs, base)]
+    if a.rule >= 3:
+        add_drift(rows, a.jobs)
     with open(out / "results.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
         for r in rows:
             w.writerow({k: "" if r.get(k) is None else r.get(k) for k in FIELDS})
 
-    def rows_of(dt, it):
-        return [r for r in rows if r["dt"] == dt and r["iters"] == it]
+    def rows_of(dt, it, build):
+        return [r for r in rows if r["dt"] == dt and r["iters"] == it and r["build"] == build]
 
     ref = rows_of(*settings[0])
     cells, verdict, cpu = {}, {}, {}
-    for dt, it in settings:
-        name = setting_name(dt, it)
-        cpu[name] = median(r.get("wall_s") for r in rows_of(dt, it)) or float("nan")
-        if (dt, it) == settings[0]:
+    verdicts = verdict_checks(settings, rows_of, stances, speeds) if a.rule >= 3 else {}
+    for setting in settings:
+        name = setting_name(*setting)
+        cpu[name] = median(r.get("wall_s") for r in rows_of(*setting)) or float("nan")
+        if setting == settings[0]:
             continue
         cells[name] = {}
         for st in stances:
             for v in speeds:
                 sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
-                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(dt, it)), sel(ref), a.rule)
-        verdict[name] = all(c["pass"] for c in cells[name].values())
+                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(*setting)), sel(ref), a.rule)
+        verdict[name] = (all(c["pass"] for c in cells[name].values())
+                         and all(v["pass"] for v in verdicts.get(name, {}).values()))
     noise = {}
     for st in stances:
         for v in speeds:
@@ -305,16 +451,20 @@ def main(argv=None):
             noise["%s@%g" % (st, v)] = noise_cell([r for r in cell if r["seed"] % 2], [r for r in cell if not r["seed"] % 2])
     passing = [n for n, ok in verdict.items() if ok]
     cheapest = min(passing, key=lambda n: cpu[n]) if passing else None
-    table = table_md(settings, cells, noise, cpu, a.rule)
+    table = table_md(settings, cells, noise, cpu, a.rule, verdicts)
     (out / "table.md").write_text(table)
     (out / "study.json").write_text(json.dumps({
         "rule": a.rule, "settings": settings, "reference": setting_name(*settings[0]), "seeds": seeds, "stances": stances,
         "speeds": speeds, "extra_args": extra, "wall_s": round(wall, 1), "trials": len(rows),
-        "cpu_per_trial_s": cpu, "cells": cells, "seed_noise": noise, "pass": verdict, "cheapest_passing": cheapest,
+        "cpu_per_trial_s": cpu, "cells": cells, "verdicts": verdicts, "seed_noise": noise, "pass": verdict,
+        "cheapest_passing": cheapest,
         "tolerances": {"fall_same_min": TOL_FALL_SAME_MIN, "nrmse_rel": TOL_NRMSE_REL, "freq_hz": TOL_FREQ_HZ,
                        "drift_rad": TOL_DRIFT_RAD, "grf_rel": TOL_GRF_REL, "slip_rel": TOL_SLIP_REL,
                        "slip_abs_mm_s": TOL_SLIP_ABS, "noise_z": NOISE_Z if a.rule >= 2 else None,
-                       "noise_boot": NOISE_BOOT, "noise_boot_seed": NOISE_BOOT_SEED}}, indent=1))
+                       "noise_boot": NOISE_BOOT, "noise_boot_seed": NOISE_BOOT_SEED,
+                       "drift_speed_cm_s": TOL_DRIFT_SPEED_CM_S if a.rule >= 3 else None,
+                       "near_breaking_min_failures": NEAR_BREAKING_MIN_FAILURES if a.rule >= 3 else None,
+                       "fall_fisher_p": FALL_FISHER_P if a.rule >= 3 else None}}, indent=1))
     sys.stdout.write(table)
     sys.stdout.write("cheapest setting within the tolerances: %s (%d trials in %.0f s)\n"
                      % (cheapest or "none", len(rows), wall))
