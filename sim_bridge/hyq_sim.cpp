@@ -154,6 +154,7 @@ const char *config_error(const world_options_t *c)
     if (!(c->physics_dt > 0.0) || !std::isfinite(c->physics_dt)) return "physics_dt must be > 0";
     if (c->substeps < 1) return "substeps must be >= 1";
     if (c->quickstep_iters < 1 || c->quickstep_iters > 1000) return "quickstep_iters must be in 1..1000";
+    if (c->solver != WORLD_SOLVER_QUICKSTEP && c->solver != WORLD_SOLVER_EXACT) return "solver must be quickstep or exact";
     if (!(c->grf_noise_std >= 0.0) || !std::isfinite(c->grf_noise_std)) return "grf_noise_std must be >= 0";
     if (!(c->encoder_noise_std >= 0.0) || !std::isfinite(c->encoder_noise_std))
         return "encoder_noise_std must be >= 0";
@@ -424,6 +425,7 @@ hyq_sim_t *hyq_sim_create(const world_options_t *cfg, char *err, size_t errlen)
     hyq_sim *s = new (std::nothrow) hyq_sim;
     if (!s) { set_err(err, errlen, "hyq_sim: out of memory"); return nullptr; }
     s->cfg = *cfg;
+    s->exact_solver = cfg->solver == WORLD_SOLVER_EXACT;
     s->urdf_path = cfg->urdf_path;
     s->cfg.urdf_path = s->urdf_path.c_str();
     std::string why;

@@ -20,6 +20,7 @@ typedef struct world_options {
     uint64_t seed;                /* sensor noise, initial-state perturbation, the world's spread */
     double physics_dt;            /* s */
     uint64_t quickstep_iters;     /* QuickStep (projected Gauss-Seidel) iterations per physics step */
+    int    solver;                /* WORLD_SOLVER_QUICKSTEP (default) or WORLD_SOLVER_EXACT (dWorldStep) */
     int    substeps;              /* physics steps per control tick (HYQ_TICK_S / physics_dt) */
     double treadmill_speed;       /* belt speed [m/s], the belt moves toward -x; 0 = trotting in place */
     double grf_noise_std;         /* N, Gaussian, added to the measured GRF */
@@ -79,6 +80,9 @@ typedef struct world_options {
  * chose, drifts sideways at 1.6-2.2 cm/s in place, so 1 ms / 6 stays). */
 #define WORLD_PHYSICS_DT      0.001  /* s: four steps per control tick */
 #define WORLD_QUICKSTEP_ITERS 6
+/* world_options_t.solver, the index of --solver=quickstep|exact. */
+#define WORLD_SOLVER_QUICKSTEP 0
+#define WORLD_SOLVER_EXACT     1   /* dWorldStep, the direct LCP: the convergence study's reference */
 
 /* The sensor models' magnitudes where a realism factor switches them on
  * (hyq_ctrl's defaults; docs/realism.md gives the sources). */

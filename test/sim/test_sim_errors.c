@@ -103,6 +103,7 @@ static void test_bad_config_values(void **state)
     c = test_config(); c.physics_dt = -1e-3;       expect_refused(&c, "physics_dt");
     c = test_config(); c.substeps = 0;             expect_refused(&c, "substeps");
     c = test_config(); c.quickstep_iters = 0;      expect_refused(&c, "quickstep_iters");
+    c = test_config(); c.solver = 2;               expect_refused(&c, "solver");
     c = test_config(); c.grf_noise_std = -1.0;     expect_refused(&c, "grf_noise_std");
     c = test_config(); c.encoder_noise_std = -1e-3; expect_refused(&c, "encoder_noise_std");
     c = test_config(); c.init_perturb = -0.1;      expect_refused(&c, "init_perturb");

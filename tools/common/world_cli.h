@@ -33,6 +33,11 @@
 #define WORLD_OPT_QUICKSTEP_ITERS(W)                                                                       \
     { "quickstep-iters", CLI_UINT, &(W)->quickstep_iters, 1, 100, NULL,                                    \
       "QuickStep solver iterations per physics step", NULL, "quickstep_iters", 1, NULL }
+/* The index is world_options_t.solver: WORLD_SOLVER_QUICKSTEP 0, WORLD_SOLVER_EXACT 1. */
+#define WORLD_OPT_SOLVER(W)                                                                                \
+    { "solver", CLI_CHOICE, &(W)->solver, 0, 0, "quickstep|exact",                                         \
+      "physics solver: QuickStep (iterative, --quickstep-iters) or exact (ODE's dWorldStep, ~3x slower)",    \
+      NULL, "solver", 1, NULL }
 #define WORLD_OPT_URDF(W)                                                                                  \
     { "urdf", CLI_STRING, &(W)->urdf_path, 0, 0, NULL, "robot model", NULL, NULL, 0,                       \
       "sim_bridge/model/hyq.urdf next to the program" }

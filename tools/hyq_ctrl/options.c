@@ -93,6 +93,7 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
           "mass the trunk controller compensates [kg]", NULL, "trunk_mass_kg", 0, "the URDF's total mass" },
         WORLD_OPT_PHYSICS_DT(&o->world),
         WORLD_OPT_QUICKSTEP_ITERS(&o->world),
+        WORLD_OPT_SOLVER(&o->world),
         { "trunk-ki", CLI_DOUBLE, &o->cl.trunk_ki, 0.0, 1e5, NULL,
           "integral gain of the trunk's roll/pitch [N m/(rad s)]; 0: the RCF's PD only", NULL, "trunk_ki", 0, NULL },
         { "trunk-com", CLI_STRING, &o->cl.trunk_com, 0, 0, NULL,

@@ -50,6 +50,7 @@ int sim_options_parse(sim_options_t *o, int argc, char **argv)
         WORLD_OPT_SPREAD(&o->world),
         WORLD_OPT_PHYSICS_DT(&o->world),
         WORLD_OPT_QUICKSTEP_ITERS(&o->world),
+        WORLD_OPT_SOLVER(&o->world),
         WORLD_OPT_URDF(&o->world),
         { "idle-timeout", CLI_DOUBLE, &o->idle_timeout_s, 0.01, 3600.0, NULL,
           "exit 3 when the controller is silent this long [s]", NULL, NULL, 0, NULL },
