@@ -131,3 +131,32 @@ def test_warm_settings_parse_and_name_apart():
     assert ps.setting_name(0.002, 6, "warm") == "dt2ms-it6-warm" and ps.setting_name(0.001, 6) == "dt1ms-it6"
     with pytest.raises(ps.campaign.UsageError):
         ps.parse_settings("0.001:6,0.002:6:cold")
+
+
+def test_exact_settings_parse_without_iterations():
+    assert ps.parse_settings("0.0005:exact,0.001:6") == [(0.0005, 0, "exact"), (0.001, 6, "debian")]
+    assert ps.setting_name(0.0005, 0, "exact") == "dt0.5ms-exact"
+    assert ps.physics_args(0.0005, 0, "exact") == ["--physics-dt=0.0005", "--solver=exact"]
+    with pytest.raises(ps.campaign.UsageError):
+        ps.parse_settings("0.0005:exact,0.001:0")
+
+
+def test_rule_4_passes_what_the_default_fails_no_better_and_nothing_else():
+    ref = _ref_cell(foot_slip_mm_s=4.0)
+    default = [dict(r, foot_slip_mm_s=10.0) for r in ref]         # the default is 6 mm/s off the reference
+    closer = [dict(r, foot_slip_mm_s=8.0) for r in ref]           # 4 off: fails rule 3, no worse than the default
+    farther = [dict(r, foot_slip_mm_s=11.0) for r in ref]         # 7 off: worse than the default
+    worse_drift = [dict(r, foot_slip_mm_s=8.0, drift_cm_s=2.0) for r in ref]   # the default passes drift
+    cells = {name: {"pse@0": ps.compare_cell(rows, ref, rule=3)}
+             for name, rows in (("default", default), ("closer", closer), ("farther", farther),
+                                ("worse_drift", worse_drift))}
+    assert not any(c["pse@0"]["pass"] for c in cells.values())
+    verdicts = {name: {"0": {"verdict": "not reproduced", "verdict_ref": "reproduced", "pass": False}}
+                for name in cells}
+    verdicts["farther"]["0"]["verdict"] = "reversed"
+    ps.no_worse_than_default(cells, verdicts, "default")
+    assert cells["default"]["pse@0"]["pass"] and cells["closer"]["pse@0"]["pass"]
+    assert cells["closer"]["pse@0"]["noninferior"] == ["foot_slip_mm_s"]
+    assert not cells["farther"]["pse@0"]["pass"]
+    assert not cells["worse_drift"]["pse@0"]["pass"] and not cells["worse_drift"]["pse@0"]["checks"]["drift_cm_s"]
+    assert verdicts["closer"]["0"]["pass"] and not verdicts["farther"]["0"]["pass"]   # the default's verdict

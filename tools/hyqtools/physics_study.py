@@ -73,8 +73,17 @@ NOISE_BOOT_SEED = 20261216
 TOL_DRIFT_SPEED_CM_S = 0.5
 NEAR_BREAKING_MIN_FAILURES = 2
 FALL_FISHER_P = 0.05
-RULES = (1, 2, 3)
-BUILDS = ("debian", "warm")
+
+# Rule 4 (study 4), written down after study 3 and before study 4 ran
+# (docs/simulator.md, "Study 4"): the reference is ODE's exact solver
+# (DT:exact, --solver=exact), and a check of rule 3 that a candidate fails
+# still passes if the present default (--default) fails it too and the
+# candidate is no farther from the reference than the default is (medians:
+# |difference|; falls: |failures - the reference's|; the verdict: the
+# default's).  The question is "as faithful as what we use now, or more";
+# the default passes by construction.
+RULES = (1, 2, 3, 4)
+BUILDS = ("debian", "warm", "exact")
 
 PHASES = ("train", "closing", "test")
 FIELDS = ("dt", "iters", "build", "stance", "speed", "seed", "status", "fell", "fall_time_s", "lost_gait",
@@ -88,12 +97,14 @@ def parse_settings(text):
     for part in text.split(","):
         f = part.split(":")
         try:
+            if f[1:] == ["exact"]:          # the direct solver has no iterations
+                f = [f[0], "0", "exact"]
             if len(f) not in (2, 3) or (len(f) == 3 and f[2] not in BUILDS):
                 raise ValueError
             dt, it, build = float(f[0]), int(f[1]), (f[2] if len(f) == 3 else "debian")
         except ValueError:
             raise campaign.UsageError("bad setting %r: expected DT:ITERS or DT:ITERS:warm, e.g. 0.002:4" % part)
-        if not (dt > 0 and it >= 1):
+        if not (dt > 0 and (it >= 1 or build == "exact")):
             raise campaign.UsageError("bad setting %r: DT > 0, ITERS >= 1" % part)
         out.append((dt, it, build))
     if len(out) < 2:
@@ -102,7 +113,41 @@ def parse_settings(text):
 
 
 def setting_name(dt, it, build="debian"):
+    if build == "exact":
+        return "dt%gms-exact" % (dt * 1e3)
     return "dt%gms-it%d%s" % (dt * 1e3, it, "" if build == "debian" else "-" + build)
+
+
+def physics_args(dt, it, build):
+    if build == "exact":
+        return ["--physics-dt=%g" % dt, "--solver=exact"]
+    return ["--physics-dt=%g" % dt, "--quickstep-iters=%d" % it]
+
+
+def no_worse_than_default(cells, verdicts, default_name):
+    """Rule 4: a failed check passes where the default fails it too and the candidate
+    is no farther from the reference.  Updates the cells' checks in place and marks
+    each such pass in "noninferior"."""
+    base = {key: dict(c, checks=dict(c["checks"])) for key, c in cells[default_name].items()}   # before the update
+    base_verdicts = {speed: v["verdict"] for speed, v in verdicts.get(default_name, {}).items()}
+    for name, by_cell in cells.items():
+        for key, c in by_cell.items():
+            d = base[key]
+            c["noninferior"] = []
+            for k, ok in list(c["checks"].items()):
+                if ok or d["checks"][k]:
+                    continue
+                if k == "fall":
+                    far, far_d = abs(c["failed"] - c["failed_ref"]), abs(d["failed"] - d["failed_ref"])
+                else:
+                    far, far_d = abs(c.get(k + "_diff", math.inf)), abs(d.get(k + "_diff", math.inf))
+                if far <= far_d:
+                    c["checks"][k] = True
+                    c["noninferior"].append(k)
+            c["pass"] = all(c["checks"].values())
+        for speed, v in verdicts.get(name, {}).items():
+            v["verdict_default"] = base_verdicts[speed]
+            v["pass"] = v["verdict"] in (v["verdict_ref"], v["verdict_default"])
 
 
 def read_row(spec, base):
@@ -170,7 +215,7 @@ def fall_check(pairs, rule):
     same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
     per_seed = len(pairs) > 0 and same >= math.ceil(TOL_FALL_SAME_MIN * len(pairs))
     if rule < 3:
-        return per_seed, {}
+        return per_seed, {}   # rules 3 and 4 alike
     fails = [sum(campaign_stats.failed(x[k]) for x in pairs) for k in (0, 1)]
     _, p = campaign_stats.fisher_exact([[fails[0], len(pairs) - fails[0]], [fails[1], len(pairs) - fails[1]]])
     near = fails[1] >= NEAR_BREAKING_MIN_FAILURES
@@ -269,6 +314,8 @@ def table_md(settings, cells, noise, cpu, rule=2, verdicts=None):
             fall3 = (" %d (%d), %.2f |" % (c["failed"], c["failed_ref"], c["fall_p"])) if rule >= 3 else ""
             drift3 = (" %s (%s) |" % (_f(c.get("drift_cm_s"), "%.2f"), _f(c.get("drift_cm_s_ref"), "%.2f"))
                       if rule >= 3 else "")
+            if c.get("noninferior"):
+                fails.append("(no worse than the default: %s)" % ", ".join(c["noninferior"]))
             L.append(("| %s | %s | %s | %d (%d) | %d/%d |" + fall3 + " %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) |"
                       + drift3 + " %s |") % (
                 setting_name(*setting), arm.upper(), speed, c["fell"], c["fell_ref"], c["fall_same"], c["seeds"],
@@ -278,7 +325,7 @@ def table_md(settings, cells, noise, cpu, rule=2, verdicts=None):
                 _f(c.get("phase_slip_final_rad"), "%.3f"), _f(c.get("phase_slip_final_rad_ref"), "%.3f"),
                 _f(c.get("stance_grf_n"), "%.1f"), _f(c.get("stance_grf_n_ref"), "%.1f"),
                 _f(c.get("foot_slip_mm_s"), "%.2f"), _f(c.get("foot_slip_mm_s_ref"), "%.2f"),
-                "yes" if c["pass"] else "no: " + ", ".join(fails)))
+                ("yes " + " ".join(fails)).strip() if c["pass"] else "no: " + ", ".join(fails)))
     L.append("")
     if verdicts:
         L.append("The experiment's verdict, PSE against RSE (docs/experiment.md), per speed; rule 3 asks the "
@@ -287,8 +334,10 @@ def table_md(settings, cells, noise, cpu, rule=2, verdicts=None):
         L += ["| setting | speed | failures PSE / RSE | verdict (reference's) | pass |", "|---|---|---|---|---|"]
         for name, per_speed in verdicts.items():
             for speed, v in per_speed.items():
+                ref_default = v["verdict_ref"] + ("; the default's: %s" % v["verdict_default"]
+                                                  if "verdict_default" in v else "")
                 L.append("| %s | %s | %d / %d | %s (%s) | %s |" % (name, speed, v["pse"], v["rse"], v["verdict"],
-                                                                 v["verdict_ref"], "yes" if v["pass"] else "no"))
+                                                                 ref_default, "yes" if v["pass"] else "no"))
         L.append("")
     if rule >= 2:
         L += allowance_rows(settings, cells)
@@ -320,6 +369,8 @@ def build_parser():
                     help="DT:ITERS[:warm],... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
     ap.add_argument("--warm-ode", default=str(REPO_ROOT / "build" / "ode"),
                     help="the warm-started ODE of tools/build_ode.sh, for :warm settings (default build/ode)")
+    ap.add_argument("--default", metavar="DT:ITERS[:BUILD]",
+                    help="rule 4: the present default, one of --settings (no worse than it passes)")
     ap.add_argument("--combine", metavar="DIR,DIR...",
                     help="no trials: the cheapest setting that passed in every one of these studies")
     ap.add_argument("--seeds", default="1-20", help="seeds (default 1-20)")
@@ -385,6 +436,13 @@ def main(argv=None):
         ap.error("--out is required (or --combine)")
     try:
         settings = parse_settings(a.settings)
+        default_setting = None
+        if a.rule >= 4:
+            if not a.default:
+                raise campaign.UsageError("rule 4 needs --default, the present default among --settings")
+            default_setting = parse_settings("%s,%s" % (a.settings.split(",")[0], a.default))[-1]
+            if default_setting not in settings[1:]:
+                raise campaign.UsageError("--default %s is not a candidate of --settings" % a.default)
         seeds = campaign.parse_int_list(a.seeds, "--seeds")
         stances = campaign.parse_stances(a.stance)
         speeds = campaign.parse_float_list(a.speeds, "--speeds")
@@ -406,7 +464,7 @@ def main(argv=None):
     for dt, it, build in settings:
         for spec in campaign.expand_grid(stances, seeds, speeds, [None], out / setting_name(dt, it, build)):
             spec.update(dt=dt, iters=it, build=build)
-            cmd = campaign.trial_command(a.ctrl, spec, ["--physics-dt=%g" % dt, "--quickstep-iters=%d" % it] + extra)
+            cmd = campaign.trial_command(a.ctrl, spec, physics_args(dt, it, build) + extra)
             if build == "warm":   # the same program on the other libode (same soname)
                 cmd = ["env", "LD_LIBRARY_PATH=%s" % warm_lib.resolve()] + cmd
             jobs.append((spec, cmd))
@@ -441,7 +499,10 @@ def main(argv=None):
         for st in stances:
             for v in speeds:
                 sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
-                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(*setting)), sel(ref), a.rule)
+                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(*setting)), sel(ref), min(a.rule, 3))
+    if default_setting:
+        no_worse_than_default(cells, verdicts, setting_name(*default_setting))
+    for name in cells:
         verdict[name] = (all(c["pass"] for c in cells[name].values())
                          and all(v["pass"] for v in verdicts.get(name, {}).values()))
     noise = {}
