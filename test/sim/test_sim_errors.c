@@ -7,6 +7,8 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "sim_test_util.h"
@@ -22,6 +24,17 @@ static void expect_refused(const world_options_t *c, const char *needle)
     assert_null(strchr(err, '\n'));
     if (!strstr(err, needle)) print_error("message \"%s\" lacks \"%s\"\n", err, needle);
     assert_non_null(strstr(err, needle));
+}
+
+/* A scratch file's path in $TMPDIR (make exports build/tmp, which exists in
+ * every build, the sanitizer one under build/san included; this test's own
+ * object directory may not exist yet when the groups run in parallel). */
+static const char *scratch(const char *name)
+{
+    static char path[512];
+    const char *dir = getenv("TMPDIR");
+    snprintf(path, sizeof path, "%s/%s", dir && dir[0] ? dir : "/tmp", name);
+    return path;
 }
 
 /* Copy of the URDF with one substring replaced, in a temporary file. */
@@ -56,7 +69,7 @@ static void test_missing_urdf(void **state)
 static void test_unparsable_urdf(void **state)
 {
     (void)state;
-    const char *path = "build/test/sim/garbage.urdf";
+    const char *path = scratch("garbage.urdf");
     FILE *f = fopen(path, "w");
     assert_non_null(f);
     fputs("<robot name=\"x\"><link name=", f);
@@ -72,7 +85,7 @@ static void test_unparsable_urdf(void **state)
 static void test_urdf_that_is_not_utf8(void **state)
 {
     (void)state;
-    const char *path = "build/test/sim/latin1.urdf";
+    const char *path = scratch("latin1.urdf");
     write_edited_urdf(path, "</robot>", "</robot>\xc4\xc4");
     world_options_t c = test_config();
     c.urdf_path = path;
@@ -83,7 +96,7 @@ static void test_urdf_that_is_not_utf8(void **state)
 static void test_urdf_lacking_a_joint(void **state)
 {
     (void)state;
-    const char *path = "build/test/sim/renamed_joint.urdf";
+    const char *path = scratch("renamed_joint.urdf");
     world_options_t c = test_config();
     c.urdf_path = path;
     /* The RH knee joint renamed. */
