@@ -76,8 +76,8 @@ typedef struct world_options {
 #define WORLD_SPREAD_TILT_HI        0.02   /* rad, roll and pitch in [-HI, HI] */
 #define WORLD_SPREAD_VEL_HI         0.05   /* m/s, each axis in [-HI, HI] */
 /* The physics step and QuickStep iterations of the trial's world
- * (docs/simulator.md: the convergence study; 2 ms / 6, which its rule 2
- * chose, drifts sideways at 1.6-2.2 cm/s in place, so 1 ms / 6 stays). */
+ * (docs/simulator.md: the convergence studies 1-4; no cheaper setting,
+ * warm-started ODE builds included, passed them, so 1 ms / 6 stays). */
 #define WORLD_PHYSICS_DT      0.001  /* s: four steps per control tick */
 #define WORLD_QUICKSTEP_ITERS 6
 /* world_options_t.solver, the index of --solver=quickstep|exact. */

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Convergence study of the simulator's physics step and QuickStep iterations.
 
-  python -m hyqtools.physics_study --out=DIR [--rule=1|2|3] [--settings=DT:ITERS[:warm],...] [--seeds=1-20]
-              [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [--warm-ode=DIR] [-- CTRL-OPTIONS]
+  python -m hyqtools.physics_study --out=DIR [--rule=1|2|3|4] [--settings=DT:ITERS[:warm],DT:exact,...] [--seeds=1-20]
+              [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [--warm-ode=DIR]
+              [--default=DT:ITERS] [-- CTRL-OPTIONS]
   python -m hyqtools.physics_study --combine=DIR,DIR...
 
 Runs the default 180 s trial (./hyq_ctrl --hal=ode) for every setting x arm x
@@ -14,7 +15,10 @@ rule 1 (study 1) the fixed tolerances alone; rule 2 (study 2) each of those
 tolerances or the seed-noise allowance of the reference's median, whichever is
 larger (docs/simulator.md says why the rule was revised and when); rule 3
 (study 3) rule 2 plus the trunk's drift, a fall check fit for a condition near
-the arms' breaking point, and the experiment's verdict (PSE against RSE).
+the arms' breaking point, and the experiment's verdict (PSE against RSE); rule
+4 (study 4) rule 3 against the exact solver (a DT:exact reference), where a
+check the present default (--default) fails too passes if the candidate is no
+farther from the reference than the default.
 A setting DT:ITERS:warm runs the same ./hyq_ctrl on the warm-started ODE of
 tools/build_ode.sh (--warm-ode, loaded in place of Debian's libode).
 --combine names the cheapest setting that passed in every one of several
@@ -364,9 +368,10 @@ def build_parser():
     ap.add_argument("--out", help="study dir (created)")
     ap.add_argument("--rule", type=int, choices=RULES, default=2,
                     help="decision rule: 1 the fixed tolerances (study 1), 2 each or the seed-noise allowance "
-                         "(default 2), 3 rule 2 with drift, near-breaking-point falls and the verdict (study 3)")
+                         "(default 2), 3 rule 2 with drift, near-breaking-point falls and the verdict (study 3), "
+                         "4 rule 3 against the exact solver, no worse than --default passing (study 4)")
     ap.add_argument("--settings", default=DEFAULT_SETTINGS,
-                    help="DT:ITERS[:warm],... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
+                    help="DT:ITERS[:warm] or DT:exact,... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
     ap.add_argument("--warm-ode", default=str(REPO_ROOT / "build" / "ode"),
                     help="the warm-started ODE of tools/build_ode.sh, for :warm settings (default build/ode)")
     ap.add_argument("--default", metavar="DT:ITERS[:BUILD]",
