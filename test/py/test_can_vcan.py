@@ -304,7 +304,11 @@ def live_report(tmp_path, name, p):
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)                          # ends the recording: then the analysis
     out, err = p.communicate(timeout=LIVENESS)
-    return json.loads((tmp_path / (name + ".json")).read_text()), out, err
+    report = tmp_path / (name + ".json")
+    # without its report, what the inspector said is the only clue: show it
+    assert report.exists(), "can_inspect exited %s without %s\nstdout:\n%s\nstderr:\n%s" % (
+        p.returncode, report.name, out[-3000:], err[-3000:])
+    return json.loads(report.read_text()), out, err
 
 
 def test_authenticated_trial_over_vcan_is_the_vbus_trial_and_live_inspection_keeps_up(tmp_path):
