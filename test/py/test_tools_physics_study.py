@@ -23,6 +23,7 @@ s = {"fell": fell, "fall_time_s": 170.0 if fell else None, "interrupted": False,
      "nrmse": {"train": 0.03, "closing": 0.04, "test": (0.05 + 0.001 * seed) * (1.2 if bad else 1.0)},
      "gait": {"test_freq_hz": 1.6, "phase_slip_final_rad": 0.01, "stance_grf_mean_n": 350.0, "foot_slip_mm_s": 10.0}}
 json.dump(s, open(os.path.join(a.out, "summary.json"), "w"))
+open(os.path.join(a.out, "trial.lcmlog"), "wb").write(b"log")
 '''
 
 
@@ -44,6 +45,19 @@ def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
     assert not st["cells"]["dt2ms-it4"]["pse@0"]["checks"]["nrmse_test"]
     assert st["cheapest_passing"] == "dt1ms-it6"
     assert "| dt2ms-it4 | PSE | 0 |" in (out / "table.md").read_text()
+    assert not list(out.rglob("trial.lcmlog"))          # read, then removed: ~25 MB each
+
+
+def test_keep_logs_keeps_them(tmp_path):
+    fake = tmp_path / "fake_ctrl"
+    fake.write_text(FAKE % sys.executable)
+    fake.chmod(0o755)
+    out = tmp_path / "study"
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % out, "--ctrl=%s" % fake,
+                        "--settings=0.0005:10,0.001:6", "--seeds=1", "--stance=pse", "--speeds=0", "--jobs=1",
+                        "--keep-logs"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert len(list(out.rglob("trial.lcmlog"))) == 2
 
 
 def test_compare_cell_tolerances():

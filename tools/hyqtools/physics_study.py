@@ -384,6 +384,9 @@ def build_parser():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel trials (default: cores)")
     ap.add_argument("--ctrl", default=str(REPO_ROOT / "hyq_ctrl"), help="trial program (default ./hyq_ctrl)")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds before a trial is killed")
+    ap.add_argument("--keep-logs", action="store_true",
+                    help="keep every trial's trial.lcmlog (~25 MB each; by default removed once the study has "
+                         "read it: the comparison needs only summary.json, the drift and results.csv)")
     return ap
 
 
@@ -483,6 +486,11 @@ def main(argv=None):
     rows = [read_row(spec, b) for (spec, _), b in zip(jobs, base)]
     if a.rule >= 3:
         add_drift(rows, a.jobs)
+    if not a.keep_logs:
+        for r in rows:
+            log = Path(r["dir"]) / "trial.lcmlog"
+            if log.exists():
+                log.unlink()
     with open(out / "results.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
