@@ -27,15 +27,21 @@ open(os.path.join(a.out, "trial.lcmlog"), "wb").write(b"log")
 '''
 
 
-def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
+def run_study(tmp_path, *args):
+    """physics_study on the fake trial program; -> its study dir."""
     fake = tmp_path / "fake_ctrl"
     fake.write_text(FAKE % sys.executable)
     fake.chmod(0o755)
     out = tmp_path / "study"
-    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % out, "--ctrl=%s" % fake,
-                        "--settings=0.0005:10,0.001:6,0.002:6,0.002:4", "--seeds=1-4", "--stance=pse,rse",
-                        "--speeds=0", "--jobs=2"], capture_output=True, text=True, timeout=300)
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % out, "--ctrl=%s" % fake]
+                       + list(args), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
+    out = run_study(tmp_path, "--settings=0.0005:10,0.001:6,0.002:6,0.002:4", "--seeds=1-4", "--stance=pse,rse",
+                    "--speeds=0", "--jobs=2")
     st = json.loads((out / "study.json").read_text())
     assert st["trials"] == 4 * 2 * 4
     assert st["pass"] == {"dt1ms-it6": True, "dt2ms-it6": False, "dt2ms-it4": False}
@@ -49,14 +55,8 @@ def test_study_flags_the_settings_outside_the_tolerances(tmp_path):
 
 
 def test_keep_logs_keeps_them(tmp_path):
-    fake = tmp_path / "fake_ctrl"
-    fake.write_text(FAKE % sys.executable)
-    fake.chmod(0o755)
-    out = tmp_path / "study"
-    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % out, "--ctrl=%s" % fake,
-                        "--settings=0.0005:10,0.001:6", "--seeds=1", "--stance=pse", "--speeds=0", "--jobs=1",
-                        "--keep-logs"], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
+    out = run_study(tmp_path, "--settings=0.0005:10,0.001:6", "--seeds=1", "--stance=pse", "--speeds=0", "--jobs=1",
+                    "--keep-logs")
     assert len(list(out.rglob("trial.lcmlog"))) == 2
 
 

@@ -104,9 +104,9 @@ def verdict(rows_by_arm):
     """'reproduced' (RSE fails more often than PSE, Fisher p < 0.05, and PSE fails in at most
     2 trials), 'reversed' (PSE fails more often, p < 0.05) or 'not reproduced'; None without
     both arms."""
-    f = fisher_failures(rows_by_arm)
     if not all(rows_by_arm.get(a) for a in STANCES):
         return None
+    f = fisher_failures(rows_by_arm)
     if f is None or f["p_value"] >= VERDICT_P:
         return "not reproduced"
     (pse, _), (rse, _) = f["table"]

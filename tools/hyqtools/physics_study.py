@@ -96,7 +96,8 @@ FIELDS = ("dt", "iters", "build", "stance", "speed", "seed", "status", "fell", "
 
 
 def parse_settings(text):
-    """'DT:ITERS[:warm],...' -> [(dt, iters, build)], build 'debian' (the system's libode) or 'warm'."""
+    """'DT:ITERS[:warm],DT:exact,...' -> [(dt, iters, build)]: build 'debian' (the program's own
+    libode), 'warm' (tools/build_ode.sh's, loaded in its place) or 'exact' (dWorldStep, iters 0)."""
     out = []
     for part in text.split(","):
         f = part.split(":")
@@ -215,15 +216,18 @@ def noise_allowance(vals):
 
 
 def fall_check(pairs, rule):
-    """(passes, extra figures) of the fall check over (candidate, reference) rows of one cell."""
+    """(passes, figures) of the fall check over (candidate, reference) rows of one cell:
+    rules 1 and 2 the per-seed check; rule 3 (and 4, which compares as 3) also the
+    near-breaking-point count."""
     same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
     per_seed = len(pairs) > 0 and same >= math.ceil(TOL_FALL_SAME_MIN * len(pairs))
     if rule < 3:
-        return per_seed, {}   # rules 3 and 4 alike
+        return per_seed, {"fall_same": same}
     fails = [sum(campaign_stats.failed(x[k]) for x in pairs) for k in (0, 1)]
     _, p = campaign_stats.fisher_exact([[fails[0], len(pairs) - fails[0]], [fails[1], len(pairs) - fails[1]]])
     near = fails[1] >= NEAR_BREAKING_MIN_FAILURES
-    return per_seed or (near and p >= FALL_FISHER_P), {"failed": fails[0], "failed_ref": fails[1], "fall_p": p}
+    return per_seed or (near and p >= FALL_FISHER_P), {"fall_same": same, "failed": fails[0],
+                                                       "failed_ref": fails[1], "fall_p": p}
 
 
 def compare_cell(cand, ref, rule=2):
@@ -232,9 +236,8 @@ def compare_cell(cand, ref, rule=2):
     rule 3: rule 2 with the drift and the near-breaking-point fall check."""
     by_seed = {r["seed"]: r for r in ref}
     pairs = [(c, by_seed[c["seed"]]) for c in cand if c["seed"] in by_seed]
-    same = sum(bool(c.get("fell")) == bool(r.get("fell")) for c, r in pairs)
     out = {"seeds": len(pairs), "fell": sum(bool(c.get("fell")) for c, _ in pairs),
-           "fell_ref": sum(bool(r.get("fell")) for _, r in pairs), "fall_same": same}
+           "fell_ref": sum(bool(r.get("fell")) for _, r in pairs)}
     fall_ok, fall_figures = fall_check(pairs, rule)
     out.update(fall_figures)
     checks = {"fall": fall_ok}
@@ -399,13 +402,14 @@ def verdict_checks(settings, rows_of, stances, speeds):
         by_arm = {st: [r for r in rows if r["stance"] == st and r["speed"] == v] for st in campaign_stats.STANCES}
         fails = {st: campaign_stats.arm_failures(by_arm[st])[0] for st in by_arm}
         return campaign_stats.verdict(by_arm), fails
+    ref = {v: verdict(rows_of(*settings[0]), v)[0] for v in speeds}
     out = {}
     for setting in settings[1:]:
         out[setting_name(*setting)] = {}
         for v in speeds:
             vc, fails = verdict(rows_of(*setting), v)
-            vr, _ = verdict(rows_of(*settings[0]), v)
-            out[setting_name(*setting)]["%g" % v] = {"verdict": vc, "verdict_ref": vr, "pass": vc == vr, **fails}
+            out[setting_name(*setting)]["%g" % v] = {"verdict": vc, "verdict_ref": ref[v], "pass": vc == ref[v],
+                                                     **fails}
     return out
 
 
