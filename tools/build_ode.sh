@@ -10,11 +10,14 @@
 # from the last step's joint forces removes that (docs/simulator.md, "Solver").
 # The tarball is the one Debian 12 builds libode8 from (same version, no Debian
 # patches), checked against the SHA-256 of Debian's .dsc; configured as Debian
-# configures it (double precision), without the demos.  Needs: python3 (the
+# configures it (double precision), without the demos, and without ODE's
+# threading interface: the simulator steps one world on one thread, and the
+# interface costs ~10 % of a trial (the trial is the same to the bit
+# either way; docs/simulator.md, "Study 5").  Needs: python3 (the
 # download, no curl or wget in a base system), gcc, g++, make.
 # Exit status: 0 built (or already there), 1 failed (the log is named), 2 bad argument.
 set -eu
-case "${1:-}" in -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0;; "") echo "usage: tools/build_ode.sh DIR" >&2; exit 2;; esac
+case "${1:-}" in -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0;; "") echo "usage: tools/build_ode.sh DIR" >&2; exit 2;; esac
 DIR=$1
 VERSION=0.16.2
 TARBALL=ode_$VERSION.orig.tar.gz
@@ -46,7 +49,8 @@ grep -q '^#define WARM_STARTING 1' "$QS" || fail "the WARM_STARTING line of $QS 
 
 say "configuring ODE $VERSION (double precision, warm-started QuickStep)"
 (cd "$DIR/src" && ./configure --prefix="$DIR" --enable-double-precision --enable-static --enable-shared \
-    --with-pic --disable-demos) >> "$LOG" 2>&1 || fail "configure failed"
+    --with-pic --disable-demos --disable-threading-intf --disable-builtin-threading-impl) >> "$LOG" 2>&1 \
+    || fail "configure failed"
 say "building ODE $VERSION (~1 min on 2 cores)"
 make -C "$DIR/src" -j"$(nproc)" >> "$LOG" 2>&1 || fail "make failed"
 make -C "$DIR/src" install >> "$LOG" 2>&1 || fail "make install failed"

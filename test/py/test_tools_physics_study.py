@@ -174,3 +174,63 @@ def test_rule_4_passes_what_the_default_fails_no_better_and_nothing_else():
     assert not cells["farther"]["pse@0"]["pass"]
     assert not cells["worse_drift"]["pse@0"]["pass"] and not cells["worse_drift"]["pse@0"]["checks"]["drift_cm_s"]
     assert verdicts["closer"]["0"]["pass"] and not verdicts["farther"]["0"]["pass"]   # the default's verdict
+
+
+def _noisy_cell(centre, spread, mix=7, n=30, key="foot_slip_mm_s"):
+    """n seeds of key spread evenly over centre +- spread, in an order per mix (coprime to n):
+    cells of different mix scatter independently over the seeds, as settings whose trials diverge."""
+    return [dict(r, **{key: centre + spread * ((mix * r["seed"]) % n - (n - 1) / 2) / ((n - 1) / 2)})
+            for r in _ref_cell(n)]
+
+
+def test_rule_5_gap_tells_a_farther_candidate_only_beyond_the_seeds_noise():
+    ref, default = _noisy_cell(4.0, 3.0, 7), _noisy_cell(10.0, 3.0, 11)      # the default 6 mm/s off
+    g, q = ps.distance_gap(_noisy_cell(10.5, 3.0, 13), default, ref, "foot_slip_mm_s")
+    assert g == pytest.approx(0.5) and q < 0 < g                       # farther, by less than the noise
+    g, q = ps.distance_gap(_noisy_cell(16.0, 3.0, 13), default, ref, "foot_slip_mm_s")
+    assert g == pytest.approx(6.0) and q > 0                           # farther beyond it
+    # the same scatter over the seeds (outcomes that follow the seed's world): no noise to hide in
+    g, q = ps.distance_gap(_noisy_cell(10.5, 3.0, 11), default, ref, "foot_slip_mm_s")
+    assert q == pytest.approx(0.5)
+    assert ps.distance_gap(default, default, ref, "foot_slip_mm_s") == (0.0, 0.0)
+    # falls: failure counts; the fall check of the default against itself is no gap
+    falls = [dict(r, fell=r["seed"] < 6) for r in _ref_cell(30)]
+    g, q = ps.distance_gap(falls, _ref_cell(30), _ref_cell(30), "fall")
+    assert g == 6 and q > 0
+    assert ps.distance_gap([], default, ref, "fall") == (None, None)
+
+
+def test_rule_5_tests_every_failed_check_and_records_the_gap():
+    ref = _noisy_cell(4.0, 3.0, 7)
+    default = _noisy_cell(9.0, 3.0, 11)      # 5 off: fails rule 3's foot slip
+    near = _noisy_cell(9.8, 3.0, 13)         # a little farther than the default
+    far = _noisy_cell(20.0, 3.0, 13)
+    cells = {name: {"pse@0": ps.compare_cell(rows, ref, rule=3)}
+             for name, rows in (("default", default), ("near", near), ("far", far))}
+    rows = {"default": default, "near": near, "far": far}
+    assert not cells["near"]["pse@0"]["checks"]["foot_slip_mm_s"]
+
+    def gaps(name, cell, key):
+        return ps.distance_gap(rows[name], default, ref, key)
+    ps.no_worse_than_default(cells, {}, "default", gaps)
+    assert cells["near"]["pse@0"]["pass"] and cells["near"]["pse@0"]["noninferior"] == ["foot_slip_mm_s"]
+    g, q = cells["near"]["pse@0"]["gap"]["foot_slip_mm_s"]
+    assert g == pytest.approx(0.8) and q <= 0
+    assert not cells["far"]["pse@0"]["pass"] and cells["far"]["pse@0"]["gap"]["foot_slip_mm_s"][1] > 0
+    assert "[gap, q: foot_slip_mm_s +0.8," in ps.table_md(
+        [(0.0005, 0, "exact"), (0.001, 6, "debian")], {"dt1ms-it6": cells["near"]},
+        {"pse@0": ps.noise_cell(ref[::2], ref[1::2])}, {"dt1ms-it6": 1.0}, rule=5)
+
+
+def test_rule_5_study_runs_end_to_end_and_needs_the_default(tmp_path):
+    out = run_study(tmp_path, "--rule=5", "--default=0.001:6", "--settings=0.0005:10,0.001:6,0.002:4",
+                    "--seeds=1-4", "--stance=pse,rse", "--speeds=0", "--jobs=2")
+    st = json.loads((out / "study.json").read_text())
+    assert st["rule"] == 5 and st["tolerances"]["gap_quantile"] == ps.GAP_QUANTILE
+    # 2 ms / 4's test NRMSE is 20 % worse on every seed alike: farther than the default beyond any noise
+    assert st["pass"] == {"dt1ms-it6": True, "dt2ms-it4": False}
+    g, q = st["cells"]["dt2ms-it4"]["pse@0"]["gap"]["nrmse_test"]
+    assert g > 0 and q > 0
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--rule=5", "--out=%s" % (tmp_path / "x"),
+                        "--settings=0.0005:10,0.001:6"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "need --default" in r.stderr

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Convergence study of the simulator's physics step and QuickStep iterations.
 
-  python -m hyqtools.physics_study --out=DIR [--rule=1|2|3|4] [--settings=DT:ITERS[:warm],DT:exact,...] [--seeds=1-20]
+  python -m hyqtools.physics_study --out=DIR [--rule=1|2|3|4|5] [--settings=DT:ITERS[:warm],DT:exact,...] [--seeds=1-20]
               [--stance=pse,rse] [--speeds=0,0.25] [--jobs=N] [--ctrl=PATH] [--warm-ode=DIR]
               [--default=DT:ITERS] [-- CTRL-OPTIONS]
   python -m hyqtools.physics_study --combine=DIR,DIR...
@@ -18,7 +18,9 @@ larger (docs/simulator.md says why the rule was revised and when); rule 3
 the arms' breaking point, and the experiment's verdict (PSE against RSE); rule
 4 (study 4) rule 3 against the exact solver (a DT:exact reference), where a
 check the present default (--default) fails too passes if the candidate is no
-farther from the reference than the default.
+farther from the reference than the default; rule 5 (study 5) rule 4 with that
+comparison a bootstrap test over the seeds (not farther than the default by more
+than the seeds resolve), for every check the candidate fails.
 A setting DT:ITERS:warm runs the same ./hyq_ctrl on the warm-started ODE of
 tools/build_ode.sh (--warm-ode, loaded in place of Debian's libode).
 --combine names the cheapest setting that passed in every one of several
@@ -86,7 +88,18 @@ FALL_FISHER_P = 0.05
 # |difference|; falls: |failures - the reference's|; the verdict: the
 # default's).  The question is "as faithful as what we use now, or more";
 # the default passes by construction.
-RULES = (1, 2, 3, 4)
+#
+# Rule 5 (study 5), written down after study 4 and before study 5 ran
+# (docs/simulator.md, "Study 5"): rule 4, with its "no farther than the
+# default" a test against the seeds' noise instead of a comparison of two point
+# estimates, and for every check, whether the default passes it or not.  A check
+# a candidate fails passes if the distance gap G = |candidate - reference| -
+# |default - reference| (the medians; for the fall check the failure counts)
+# does not tell the candidate farther: the GAP_QUANTILE quantile of G over
+# NOISE_BOOT bootstrap resamples of the seeds (the same resampled seeds for the
+# three settings, which share each seed's world) is at or below 0.
+GAP_QUANTILE = 0.025
+RULES = (1, 2, 3, 4, 5)
 BUILDS = ("debian", "warm", "exact")
 
 PHASES = ("train", "closing", "test")
@@ -129,24 +142,59 @@ def physics_args(dt, it, build):
     return ["--physics-dt=%g" % dt, "--quickstep-iters=%d" % it]
 
 
-def no_worse_than_default(cells, verdicts, default_name):
-    """Rule 4: a failed check passes where the default fails it too and the candidate
-    is no farther from the reference.  Updates the cells' checks in place and marks
-    each such pass in "noninferior"."""
+def distance_gap(cand, default, ref, key):
+    """Rule 5: (G, the GAP_QUANTILE bootstrap quantile of G) for one check of one cell, where
+    G = |candidate - reference| - |default - reference| of the medians of key over the seeds
+    the three share (key "fall": of the failure counts); (None, None) if not computable."""
+    import warnings
+    import numpy as np
+    seeds = sorted({r["seed"] for r in cand} & {r["seed"] for r in default} & {r["seed"] for r in ref})
+    if not seeds:
+        return None, None
+
+    def column(rows):
+        by_seed = {r["seed"]: r for r in rows}
+        if key == "fall":
+            return np.array([float(campaign_stats.failed(by_seed[s])) for s in seeds])
+        return np.array([np.nan if by_seed[s].get(key) is None else float(by_seed[s][key]) for s in seeds])
+
+    def gap(c, d, r):
+        stat = (lambda x: x.sum(axis=-1)) if key == "fall" else (lambda x: np.nanmedian(x, axis=-1))
+        return np.abs(stat(c) - stat(r)) - np.abs(stat(d) - stat(r))
+    c, d, r = column(cand), column(default), column(ref)
+    draws = np.random.default_rng(NOISE_BOOT_SEED).integers(0, len(seeds), (NOISE_BOOT, len(seeds)))
+    with warnings.catch_warnings():          # a resample with no value of key: its gap is NaN, left out
+        warnings.simplefilter("ignore", RuntimeWarning)
+        g, boot = float(gap(c, d, r)), gap(c[draws], d[draws], r[draws])
+    boot = boot[np.isfinite(boot)]
+    if not math.isfinite(g) or not boot.size:
+        return None, None
+    return g, float(np.quantile(boot, GAP_QUANTILE))
+
+
+def no_worse_than_default(cells, verdicts, default_name, gaps=None):
+    """Rule 4 (gaps None): a failed check passes where the default fails it too and the
+    candidate is no farther from the reference.  Rule 5 (gaps(name, cell, check) -> the
+    distance_gap): a failed check passes where the gap's quantile is at or below 0, whether
+    the default passes it or not.  Updates the cells' checks in place and marks each such
+    pass in "noninferior" (rule 5: its gap and quantile in "gap")."""
     base = {key: dict(c, checks=dict(c["checks"])) for key, c in cells[default_name].items()}   # before the update
     base_verdicts = {speed: v["verdict"] for speed, v in verdicts.get(default_name, {}).items()}
     for name, by_cell in cells.items():
         for key, c in by_cell.items():
             d = base[key]
-            c["noninferior"] = []
+            c["noninferior"], c["gap"] = [], {}
             for k, ok in list(c["checks"].items()):
-                if ok or d["checks"][k]:
+                if ok or (gaps is None and d["checks"][k]):
                     continue
-                if k == "fall":
-                    far, far_d = abs(c["failed"] - c["failed_ref"]), abs(d["failed"] - d["failed_ref"])
+                if gaps is not None:
+                    g, q = c["gap"][k] = list(gaps(name, key, k))
+                    passes = q is not None and q <= 0.0
+                elif k == "fall":
+                    passes = abs(c["failed"] - c["failed_ref"]) <= abs(d["failed"] - d["failed_ref"])
                 else:
-                    far, far_d = abs(c.get(k + "_diff", math.inf)), abs(d.get(k + "_diff", math.inf))
-                if far <= far_d:
+                    passes = abs(c.get(k + "_diff", math.inf)) <= abs(d.get(k + "_diff", math.inf))
+                if passes:
                     c["checks"][k] = True
                     c["noninferior"].append(k)
             c["pass"] = all(c["checks"].values())
@@ -323,6 +371,9 @@ def table_md(settings, cells, noise, cpu, rule=2, verdicts=None):
                       if rule >= 3 else "")
             if c.get("noninferior"):
                 fails.append("(no worse than the default: %s)" % ", ".join(c["noninferior"]))
+            if c.get("gap"):      # rule 5: every failed check's distance gap to the default, and its quantile
+                fails.append("[gap, q: %s]" % "; ".join("%s %s, %s" % (k, _f(g, "%+.3g"), _f(q, "%+.3g"))
+                                                       for k, (g, q) in c["gap"].items()))
             L.append(("| %s | %s | %s | %d (%d) | %d/%d |" + fall3 + " %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) |"
                       + drift3 + " %s |") % (
                 setting_name(*setting), arm.upper(), speed, c["fell"], c["fell_ref"], c["fall_same"], c["seeds"],
@@ -372,13 +423,14 @@ def build_parser():
     ap.add_argument("--rule", type=int, choices=RULES, default=2,
                     help="decision rule: 1 the fixed tolerances (study 1), 2 each or the seed-noise allowance "
                          "(default 2), 3 rule 2 with drift, near-breaking-point falls and the verdict (study 3), "
-                         "4 rule 3 against the exact solver, no worse than --default passing (study 4)")
+                         "4 rule 3 against the exact solver, no worse than --default passing (study 4), "
+                         "5 rule 4 with \"no worse\" tested against the seeds' noise, for every check (study 5)")
     ap.add_argument("--settings", default=DEFAULT_SETTINGS,
                     help="DT:ITERS[:warm] or DT:exact,... the reference (finest) first (default %s)" % DEFAULT_SETTINGS)
     ap.add_argument("--warm-ode", default=str(REPO_ROOT / "build" / "ode"),
                     help="the warm-started ODE of tools/build_ode.sh, for :warm settings (default build/ode)")
     ap.add_argument("--default", metavar="DT:ITERS[:BUILD]",
-                    help="rule 4: the present default, one of --settings (no worse than it passes)")
+                    help="rules 4 and 5: the present default, one of --settings (no worse than it passes)")
     ap.add_argument("--combine", metavar="DIR,DIR...",
                     help="no trials: the cheapest setting that passed in every one of these studies")
     ap.add_argument("--seeds", default="1-20", help="seeds (default 1-20)")
@@ -451,7 +503,7 @@ def main(argv=None):
         default_setting = None
         if a.rule >= 4:
             if not a.default:
-                raise campaign.UsageError("rule 4 needs --default, the present default among --settings")
+                raise campaign.UsageError("rules 4 and 5 need --default, the present default among --settings")
             default_setting = parse_settings("%s,%s" % (a.settings.split(",")[0], a.default))[-1]
             if default_setting not in settings[1:]:
                 raise campaign.UsageError("--default %s is not a candidate of --settings" % a.default)
@@ -518,7 +570,13 @@ def main(argv=None):
                 sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
                 cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(*setting)), sel(ref), min(a.rule, 3))
     if default_setting:
-        no_worse_than_default(cells, verdicts, setting_name(*default_setting))
+        def gaps(name, cell, key):
+            setting = next(st for st in settings if setting_name(*st) == name)
+            arm, speed = cell.split("@")
+            v = next(x for x in speeds if "%g" % x == speed)
+            sel = lambda rr: [r for r in rr if r["stance"] == arm and r["speed"] == v]  # noqa: E731
+            return distance_gap(sel(rows_of(*setting)), sel(rows_of(*default_setting)), sel(ref), key)
+        no_worse_than_default(cells, verdicts, setting_name(*default_setting), gaps if a.rule >= 5 else None)
     for name in cells:
         verdict[name] = (all(c["pass"] for c in cells[name].values())
                          and all(v["pass"] for v in verdicts.get(name, {}).values()))
@@ -542,7 +600,8 @@ def main(argv=None):
                        "noise_boot": NOISE_BOOT, "noise_boot_seed": NOISE_BOOT_SEED,
                        "drift_speed_cm_s": TOL_DRIFT_SPEED_CM_S if a.rule >= 3 else None,
                        "near_breaking_min_failures": NEAR_BREAKING_MIN_FAILURES if a.rule >= 3 else None,
-                       "fall_fisher_p": FALL_FISHER_P if a.rule >= 3 else None}}, indent=1))
+                       "fall_fisher_p": FALL_FISHER_P if a.rule >= 3 else None,
+                       "gap_quantile": GAP_QUANTILE if a.rule >= 5 else None}}, indent=1))
     sys.stdout.write(table)
     sys.stdout.write("cheapest setting within the tolerances: %s (%d trials in %.0f s)\n"
                      % (cheapest or "none", len(rows), wall))
