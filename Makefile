@@ -55,8 +55,14 @@ FW_STRICT   := -std=c11 $(WARN) -Wstrict-prototypes -Wshadow -Wdouble-promotion 
 FW_CFLAGS   := $(FW_STRICT) $(FW_INC)
 # host C (hal/, sim_bridge/*.c, tools/, tests): C11 with POSIX; the include path is added per layer.
 HOST_CFLAGS := -std=c11 -D_DEFAULT_SOURCE $(WARN) $(OPT) -g
-CXXFLAGS    := -std=c++17 $(WARN) $(OPT) -g -I/usr/include/eigen3
-SIM_LIBS    := -lode -lurdfdom_model -lconsole_bridge -lstdc++ -lm
+# ODE: Debian's own 0.16.2 source built with QuickStep's warm starting and
+# linked statically (tools/build_ode.sh; why: docs/simulator.md, "Study 5"), in
+# build/cache so make clean need not build it again.  Its name carries the
+# script's configuration: a change to the build is a new directory.
+ODE_DIR     := $(CACHE)/ode-0.16.2-warm-nothreads
+ODE_LIB     := $(ODE_DIR)/lib/libode.a
+CXXFLAGS    := -std=c++17 $(WARN) $(OPT) -g -I/usr/include/eigen3 -I$(ODE_DIR)/include
+SIM_LIBS    := $(ODE_LIB) -lurdfdom_model -lconsole_bridge -lstdc++ -lm
 LCM_LIBS    := -llcm
 # The one check that nothing linked from firmware code reaches the heap.
 NO_HEAP     := tools/check_no_heap.sh

@@ -21,7 +21,7 @@ set -euo pipefail
 
 declare -A GROUP=(
     [sim]="gcc g++ make libc6-dev binutils pkg-config python3 python3-venv
-           libode-dev libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev
+           libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liburdfdom-dev libconsole-bridge-dev libglib2.0-dev
            libssl-dev"
     [test]="valgrind clang-14 libclang-rt-14-dev iproute2 ffmpeg strace"
     [arm]="gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"

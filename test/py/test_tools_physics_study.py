@@ -234,3 +234,12 @@ def test_rule_5_study_runs_end_to_end_and_needs_the_default(tmp_path):
     r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--rule=5", "--out=%s" % (tmp_path / "x"),
                         "--settings=0.0005:10,0.001:6"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "need --default" in r.stderr
+
+
+def test_warm_settings_need_a_program_on_a_shared_libode(tmp_path):
+    # ./hyq_ctrl links the warm ODE statically since study 5: swapping a shared libode would do nothing
+    from hyqtools.paths import REPO_ROOT
+    assert not ps.links_shared_ode(str(REPO_ROOT / "hyq_ctrl"))
+    r = subprocess.run([sys.executable, "-m", "hyqtools.physics_study", "--out=%s" % (tmp_path / "x"),
+                        "--settings=0.0005:exact,0.002:6:warm"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "links its ODE statically" in r.stderr

@@ -21,8 +21,11 @@ check the present default (--default) fails too passes if the candidate is no
 farther from the reference than the default; rule 5 (study 5) rule 4 with that
 comparison a bootstrap test over the seeds (not farther than the default by more
 than the seeds resolve), for every check the candidate fails.
-A setting DT:ITERS:warm runs the same ./hyq_ctrl on the warm-started ODE of
-tools/build_ode.sh (--warm-ode, loaded in place of Debian's libode).
+A setting DT:ITERS runs ./hyq_ctrl on its own ODE: Debian's libode up to study 5,
+since then tools/build_ode.sh's warm-started build, linked statically.  A setting
+DT:ITERS:warm (studies 3-5) runs a ./hyq_ctrl linked to a shared libode on that
+warm build instead (--warm-ode, loaded in its place); it needs such a program,
+that is the commit of those studies (docs/simulator.md names it).
 --combine names the cheapest setting that passed in every one of several
 studies (the same settings run under different CTRL-OPTIONS).
 Writes DIR/results.csv (one row per trial), DIR/study.json and DIR/table.md (the
@@ -110,7 +113,8 @@ FIELDS = ("dt", "iters", "build", "stance", "speed", "seed", "status", "fell", "
 
 def parse_settings(text):
     """'DT:ITERS[:warm],DT:exact,...' -> [(dt, iters, build)]: build 'debian' (the program's own
-    libode), 'warm' (tools/build_ode.sh's, loaded in its place) or 'exact' (dWorldStep, iters 0)."""
+    ODE; the name is from when that was Debian's libode), 'warm' (tools/build_ode.sh's, loaded in
+    place of a shared libode) or 'exact' (dWorldStep, iters 0)."""
     out = []
     for part in text.split(","):
         f = part.split(":")
@@ -128,6 +132,13 @@ def parse_settings(text):
     if len(out) < 2:
         raise campaign.UsageError("--settings needs the reference and at least one candidate")
     return list(dict.fromkeys(out))
+
+
+def links_shared_ode(program):
+    """Whether program loads a shared libode (ldd), so that LD_LIBRARY_PATH can swap it."""
+    import subprocess
+    r = subprocess.run(["ldd", program], capture_output=True, text=True)
+    return "libode.so" in r.stdout
 
 
 def setting_name(dt, it, build="debian"):
@@ -515,9 +526,14 @@ def main(argv=None):
         if not os.access(a.ctrl, os.X_OK):
             raise campaign.UsageError("trial program %s is missing (build it: make sim)" % a.ctrl)
         warm_lib = Path(a.warm_ode) / "lib"
-        if any(b == "warm" for _, _, b in settings) and not (warm_lib / "libode.so").exists():
-            raise campaign.UsageError("no warm-started ODE in %s (build it: tools/build_ode.sh %s)"
-                                      % (a.warm_ode, a.warm_ode))
+        if any(b == "warm" for _, _, b in settings):
+            if not links_shared_ode(a.ctrl):
+                raise campaign.UsageError("%s links its ODE statically (the warm build since study 5): a plain "
+                                          "DT:ITERS setting is warm; ':warm' needs a program of studies 3-5's "
+                                          "commits" % a.ctrl)
+            if not (warm_lib / "libode.so").exists():
+                raise campaign.UsageError("no warm-started ODE in %s (build it: tools/build_ode.sh %s)"
+                                          % (a.warm_ode, a.warm_ode))
     except campaign.UsageError as e:
         ap.error(str(e))
     from hyqtools.hyq_progress import Progress
