@@ -75,11 +75,12 @@ typedef struct world_options {
 #define WORLD_SPREAD_DROP_HI        0.02   /* m, drop in [0, HI] */
 #define WORLD_SPREAD_TILT_HI        0.02   /* rad, roll and pitch in [-HI, HI] */
 #define WORLD_SPREAD_VEL_HI         0.05   /* m/s, each axis in [-HI, HI] */
-/* The physics step and QuickStep iterations of the trial's world
- * (docs/simulator.md: the convergence studies 1-4; no cheaper setting,
- * warm-started ODE builds included, passed them, so 1 ms / 6 stays). */
-#define WORLD_PHYSICS_DT      0.001  /* s: four steps per control tick */
-#define WORLD_QUICKSTEP_ITERS 6
+/* The physics step and QuickStep iterations of the trial's world, on the
+ * warm-started ODE that make sim builds: the cheapest setting that study 5
+ * found no less faithful to ODE's exact solver than 1 ms / 6, the default
+ * until then (docs/simulator.md, the convergence studies 1-5). */
+#define WORLD_PHYSICS_DT      0.002  /* s: two steps per control tick */
+#define WORLD_QUICKSTEP_ITERS 4
 /* world_options_t.solver, the index of --solver=quickstep|exact. */
 #define WORLD_SOLVER_QUICKSTEP 0
 #define WORLD_SOLVER_EXACT     1   /* dWorldStep, the direct LCP: the convergence study's reference */
