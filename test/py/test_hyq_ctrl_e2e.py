@@ -175,8 +175,8 @@ def test_physics_options_and_the_outcomes_the_physics_study_reads(tmp_path):
     stance GRF, the CPU-time real-time factor and the loop's time shares."""
     args = ["--train=3", "--closing=1", "--test=2", "--delay-at=4.5", "--delay-for=0.2"]
     a_dir, a = trial(tmp_path, "a", *args)
-    b_dir, b = trial(tmp_path, "b", "--quickstep-iters=4", *args)
-    assert a["quickstep_iters"] == 6 and b["quickstep_iters"] == 4
+    b_dir, b = trial(tmp_path, "b", "--quickstep-iters=7", *args)   # not the default (sim_bridge/world.h)
+    assert a["quickstep_iters"] != 7 and b["quickstep_iters"] == 7
     assert a["nrmse"]["test"] != b["nrmse"]["test"]            # another solver, another trial
     for s in (a, b):
         g = s["gait"]
