@@ -1,7 +1,8 @@
 #!/bin/sh
 # build_ode.sh - ODE 0.16.2 from Debian's own source tarball, built with
 # QuickStep's warm starting switched on (the one define ODE's quickstep.cpp
-# ships commented out), into one directory: include/, lib/libode.a, lib/libode.so.
+# ships commented out), into one directory: include/, lib/libode.a (static only:
+# make sim links it so, and libtool would compile every file twice for a shared one).
 #
 #   tools/build_ode.sh DIR       (~1 min on 2 cores; nothing is done if DIR/.ok is there)
 #
@@ -48,7 +49,7 @@ sed -i 's|^// #define WARM_STARTING 1\(\r\{0,1\}\)$|#define WARM_STARTING 1\1|' 
 grep -q '^#define WARM_STARTING 1' "$QS" || fail "the WARM_STARTING line of $QS was not found"
 
 say "configuring ODE $VERSION (double precision, warm-started QuickStep)"
-(cd "$DIR/src" && ./configure --prefix="$DIR" --enable-double-precision --enable-static --enable-shared \
+(cd "$DIR/src" && ./configure --prefix="$DIR" --enable-double-precision --enable-static --disable-shared \
     --with-pic --disable-demos --disable-threading-intf --disable-builtin-threading-impl) >> "$LOG" 2>&1 \
     || fail "configure failed"
 say "building ODE $VERSION (~1 min on 2 cores)"
