@@ -572,35 +572,31 @@ def main(argv=None):
     def rows_of(dt, it, build):
         return [r for r in rows if r["dt"] == dt and r["iters"] == it and r["build"] == build]
 
-    ref = rows_of(*settings[0])
+    def cell_rows(setting, cell):
+        st, v = arm_speed[cell]
+        return [r for r in rows_of(*setting) if r["stance"] == st and r["speed"] == v]
+
+    arm_speed = {"%s@%g" % (st, v): (st, v) for st in stances for v in speeds}   # a cell's key -> its arm, speed
+    by_name = {setting_name(*setting): setting for setting in settings}
     cells, verdict, cpu = {}, {}, {}
     verdicts = verdict_checks(settings, rows_of, stances, speeds) if a.rule >= 3 else {}
-    for setting in settings:
-        name = setting_name(*setting)
+    for name, setting in by_name.items():
         cpu[name] = median(r.get("wall_s") for r in rows_of(*setting)) or float("nan")
-        if setting == settings[0]:
-            continue
-        cells[name] = {}
-        for st in stances:
-            for v in speeds:
-                sel = lambda rr: [r for r in rr if r["stance"] == st and r["speed"] == v]  # noqa: E731
-                cells[name]["%s@%g" % (st, v)] = compare_cell(sel(rows_of(*setting)), sel(ref), min(a.rule, 3))
+        if setting != settings[0]:
+            cells[name] = {cell: compare_cell(cell_rows(setting, cell), cell_rows(settings[0], cell), min(a.rule, 3))
+                           for cell in arm_speed}
     if default_setting:
         def gaps(name, cell, key):
-            setting = next(st for st in settings if setting_name(*st) == name)
-            arm, speed = cell.split("@")
-            v = next(x for x in speeds if "%g" % x == speed)
-            sel = lambda rr: [r for r in rr if r["stance"] == arm and r["speed"] == v]  # noqa: E731
-            return distance_gap(sel(rows_of(*setting)), sel(rows_of(*default_setting)), sel(ref), key)
+            return distance_gap(cell_rows(by_name[name], cell), cell_rows(default_setting, cell),
+                                cell_rows(settings[0], cell), key)
         no_worse_than_default(cells, verdicts, setting_name(*default_setting), gaps if a.rule >= 5 else None)
     for name in cells:
         verdict[name] = (all(c["pass"] for c in cells[name].values())
                          and all(v["pass"] for v in verdicts.get(name, {}).values()))
     noise = {}
-    for st in stances:
-        for v in speeds:
-            cell = [r for r in ref if r["stance"] == st and r["speed"] == v]
-            noise["%s@%g" % (st, v)] = noise_cell([r for r in cell if r["seed"] % 2], [r for r in cell if not r["seed"] % 2])
+    for cell in arm_speed:
+        rr = cell_rows(settings[0], cell)
+        noise[cell] = noise_cell([r for r in rr if r["seed"] % 2], [r for r in rr if not r["seed"] % 2])
     passing = [n for n, ok in verdict.items() if ok]
     cheapest = min(passing, key=lambda n: cpu[n]) if passing else None
     table = table_md(settings, cells, noise, cpu, a.rule, verdicts)
