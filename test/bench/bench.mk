@@ -7,7 +7,8 @@ BENCH_SHOW := python3 test/bench/bench_host.py stamp
 ## Benchmarks (timing lives here, never in a test's pass/fail; measured on the shared machine)
 ##   make bench         every bench-* below, from scratch: one build/bench.json with the
 ##                      machine (CPU model, load before/after)                   ~5 min
-##   make bench-ctrl    the tick on the host against its floor, default and portable build ~20 s
+##   make bench-ctrl    the tick on the host against its floor: default build, portable build
+##                      for the baseline ISA and for this machine                ~30 s
 ##   make bench-ctrl-icount  instructions per tick kind on the host (callgrind)
 ##   make bench-trial   a 180 s target trot, a full trial (time shares), the 12-trial campaign,
 ##                      the campaign on Dask with 1 and 2 workers                 ~1.5 min
@@ -46,12 +47,20 @@ PORTABLE_BUILD := $(BUILD)/portable
 $(PORTABLE_BUILD)/bench_bin/bench_ctrl: FORCE_PORTABLE
 	@$(MAKE) --no-print-directory BUILD=$(PORTABLE_BUILD) PORTABLE=1 $@
 .PHONY: FORCE_PORTABLE
+# The same portable C built for this machine (-march=native, as the floor is):
+# plain C against plain C with the same vector width, the like-for-like
+# reading of "the portable build within 1.5x of the floor" (docs/network.md
+# §5).  Its baseline floor is then native too, so only vs_floor is kept.
+PORTABLE_NATIVE_BUILD := $(BUILD)/portable-native
+$(PORTABLE_NATIVE_BUILD)/bench_bin/bench_ctrl: FORCE_PORTABLE
+	@$(MAKE) --no-print-directory BUILD=$(PORTABLE_NATIVE_BUILD) PORTABLE=1 OPT="$(OPT) -march=native" $@
 
 .PHONY: bench-ctrl bench-ctrl-icount bench-trial
 # Wall time of the tick kinds and of their floor, interleaved in one process,
 # and the cost against the network's size (test/bench/bench_ctrl.c); then
 # the tick kinds and the floor in the portable build.
-bench-ctrl: $(BUILD)/bench_bin/bench_ctrl $(PORTABLE_BUILD)/bench_bin/bench_ctrl
+bench-ctrl: $(BUILD)/bench_bin/bench_ctrl $(PORTABLE_BUILD)/bench_bin/bench_ctrl \
+            $(PORTABLE_NATIVE_BUILD)/bench_bin/bench_ctrl
 	@mkdir -p $(BUILD)/bench
 	$< > $(BUILD)/bench/ctrl.json
 	@$(BENCH_SHOW) $(BUILD)/bench/ctrl.json
@@ -59,6 +68,10 @@ bench-ctrl: $(BUILD)/bench_bin/bench_ctrl $(PORTABLE_BUILD)/bench_bin/bench_ctrl
 	    python3 -c 'import json, sys; print(json.dumps({"portable_build": json.load(sys.stdin)}, indent=2))' \
 	    > $(BUILD)/bench/ctrl_portable.json
 	@$(BENCH_SHOW) $(BUILD)/bench/ctrl_portable.json
+	$(PORTABLE_NATIVE_BUILD)/bench_bin/bench_ctrl --ticks-only | \
+	    python3 -c 'import json, sys; d = json.load(sys.stdin); print(json.dumps({"portable_build_native": {k: v for k, v in d.items() if "floor_base" not in k}}, indent=2))' \
+	    > $(BUILD)/bench/ctrl_portable_native.json
+	@$(BENCH_SHOW) $(BUILD)/bench/ctrl_portable_native.json
 # Instructions per tick kind (callgrind; repeatable on a loaded machine).
 bench-ctrl-icount: $(BUILD)/bench_bin/bench_ctrl
 	@mkdir -p $(BUILD)/bench
