@@ -154,9 +154,6 @@ def test_authenticated_log_is_told_apart_and_a_forgery_needs_the_key(secured, tm
     assert r["bad_mac"] == 0 and r["wrong_format"] == 1 and "MACs not checked" in p.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="can_inspect checks MACs under the bus key over a 3-byte tick; the bus now "
-                   "derives a session key from the handshake's nonces and covers the 32-bit tick "
-                   "(docs/can_protocol.md, 'The session'): issue 23 item 5 brings can_inspect to it")
 def test_authenticated_log_macs_checked_and_a_forgery_found(secured, tmp_path):
     rows, key = secured
     p, r = inspect(tmp_path, rows, "--bus-auth", str(key))
@@ -264,8 +261,6 @@ def test_a_replay_of_an_earlier_tick_is_a_replay_not_loss(plain, tmp_path):
     assert "replayed 3" in p.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="the capture is session-keyed (the bus derives a session key from the "
-                   "handshake's nonces): can_inspect does not derive it yet and leaves the MACs unchecked")
 def test_a_wrong_key_is_named_as_mac_failures(secured, tmp_path):
     """Every frame of an authenticated capture checked with another key: each one a
     MAC failure (not a CRC error: they were 15,991 of them), and said so."""
@@ -291,10 +286,87 @@ def test_a_mixed_capture_is_judged_frame_by_frame(secured, tmp_path):
         assert r["forms"] == {"plain": 1, "secured": len(rows)}
 
 
-def test_a_session_keyed_capture_is_not_called_forged(secured, tmp_path):
-    """With the bus key, a capture holding the session handshake is reported as session-keyed with
-    its MACs unchecked, never as every frame forged under the wrong (bus) key."""
+def test_a_session_capture_is_checked_under_its_session_key(secured, tmp_path):
+    """With the bus key, a capture holding the session handshake: the session key derived from its
+    nonces (the nodes' and the controller's, as can_attacker.py reads them) and every frame judged --
+    the handshake's SESSION_CTRL under the bus key, everything else under the session key -- with no
+    error.  (can_inspect used to leave such a capture's MACs unchecked.)"""
     rows, key = secured
     p, r = inspect(tmp_path, rows, "--bus-auth", str(key))
-    assert r["session_keyed"] and not r["mac_checked"] and r["bad_mac"] == 0 and r["errors"] == 0
-    assert "session-keyed capture" in p.stdout
+    assert p.returncode == 0, p.stdout
+    assert r["session_keyed"] and r["mac_checked"] and r["errors"] == 0 and r["frames"] == len(rows), r
+    frames = [A.Frame(0, a, d, fd, brs) for _t, a, d, fd, brs in rows]
+    nonce = {f.msg.name: A.nonce_of(f).hex() for f in frames if f.msg.name.startswith("SESSION_")}
+    assert r["sessions"] == [{"nonce_ctrl": nonce["SESSION_CTRL"], "nonce_nodes": nonce["SESSION_NODES"],
+                              "key_derived": True, "frames": len(rows), "errors": 0, "bad_mac": 0, "replayed": 0}]
+    assert "MACs checked (each session under the key its handshake gives)" in p.stdout
+
+
+def forge_nonce(row):
+    """A SESSION_* frame with one nonce bit flipped and its E2E CRC made valid again, as anyone on
+    the bus can: its MAC (which needs the key) no longer fits."""
+    t, a, d, fd, brs = row
+    m = next(m for m in DB.messages if m.frame_id == a)
+    pl = bytearray(d[:m.length])
+    pl[4] ^= 0x10
+    pl[0] = e2e.e2e_crc(pl, m.dbc.attributes["E2E_DataID"].value, 0)
+    return (t, a, bytes(pl) + d[m.length:], fd, brs)
+
+
+def test_a_corrupted_handshake_is_named_and_does_not_key_the_session(secured, tmp_path):
+    """A forged answer (SESSION_NODES, another nonce, valid CRC) before the genuine one: one MAC
+    failure, and the session keyed by the genuine answer, every other frame checked.  The
+    controller's SESSION_CTRL forged in place of the genuine one: no authentic nonce, so no session
+    key -- every frame a MAC failure, and the report says the handshake did not check."""
+    rows, key = secured
+    i = next(i for i, row in enumerate(rows) if row[1] == BY_NAME["SESSION_NODES"].frame_id)
+    p, r = inspect(tmp_path, rows[:i] + [forge_nonce(rows[i])] + rows[i:], "--bus-auth", str(key))
+    assert p.returncode == 1
+    assert r["bad_mac"] == r["errors"] == 1 and r["crc_errors"] == 0, r
+    assert next(m for m in r["messages"] if m["name"] == "SESSION_NODES")["bad_mac"] == 1
+    assert len(r["sessions"]) == 1 and r["sessions"][0]["nonce_nodes"] == A.nonce_of(A.Frame(0, *rows[i][1:3])).hex()
+    j = next(i for i, row in enumerate(rows) if row[1] == BY_NAME["SESSION_CTRL"].frame_id)
+    p, r = inspect(tmp_path, rows[:j] + [forge_nonce(rows[j])] + rows[j + 1:], "--bus-auth", str(key))
+    assert r["bad_mac"] == r["errors"] == len(rows) and r["crc_errors"] == 0 and r["sessions"] == [], r
+    assert "no session handshake checked" in p.stdout
+
+
+@pytest.fixture(scope="module")
+def two_sessions(secured, tmp_path_factory):
+    """Two authenticated trials with the same key and seed, one capture: the same frames but for
+    their MACs (each session's nonces, so its key, are new)."""
+    rows_a, key = secured
+    d = tmp_path_factory.mktemp("secured_b")
+    rows_b = vbus_log(d, "--bus-auth=%s" % A.write_key(d / "bus.hex", KEY_HEX))
+    t0 = rows_a[-1][0] + 1.0
+    return rows_a, [(row[0] + t0,) + row[1:] for row in rows_b], key
+
+
+def test_a_capture_of_two_sessions_is_judged_per_session(two_sessions, tmp_path):
+    """Two sessions back to back: each keyed by its own handshake, each starting at tick 0 (not
+    stale against the first), no error.  Then the cross-session replays: session A's frames put into
+    session B right after B's frame of the same tick (the same payload and CRC: only the MAC
+    differs) and of the tick after -- MAC failures of session B; A's SESSION_CTRL sent again in B (its
+    MAC holds: the bus key) -- a replay, its nonce is A's."""
+    rows_a, rows_b, key = two_sessions
+    p, r = inspect(tmp_path, rows_a + rows_b, "--bus-auth", str(key))
+    assert p.returncode == 0 and r["errors"] == 0, p.stdout
+    assert [s["frames"] for s in r["sessions"]] == [len(rows_a), len(rows_b)]
+    assert r["sessions"][0]["nonce_ctrl"] != r["sessions"][1]["nonce_ctrl"]
+    assert r["ticks_spanned"] == 2 * 375
+    enc = BY_NAME["ENC_POS_LF"].frame_id
+    pos_a = [i for i, row in enumerate(rows_a) if row[1] == enc]
+    pos_b = [i for i, row in enumerate(rows_b) if row[1] == enc]
+    assert rows_a[pos_a[100]][2][:8] == rows_b[pos_b[100]][2][:8]           # the same payload, CRC included
+    ctrl_a = next(row for row in rows_a if row[1] == BY_NAME["SESSION_CTRL"].frame_id)
+    plant = {pos_b[100]: [rows_a[pos_a[100]]], pos_b[200]: [rows_a[pos_a[199]]], pos_b[300]: [ctrl_a]}
+    out = []
+    for i, row in enumerate(rows_b):
+        out += [row] + [(row[0],) + extra[1:] for extra in plant.get(i, [])]
+    p, r = inspect(tmp_path, rows_a + out, "--bus-auth", str(key))
+    assert p.returncode == 1
+    a, b = r["sessions"]
+    assert a["errors"] == 0 and (b["bad_mac"], b["replayed"], b["errors"]) == (2, 1, 3), r["sessions"]
+    assert r["bad_mac"] == 2 and r["replayed"] == 1 and r["errors"] == 3 and r["missing_frames"] == 0
+    assert next(m for m in r["messages"] if m["name"] == "SESSION_CTRL")["replayed"] == 1
+    assert "session 2" in p.stdout

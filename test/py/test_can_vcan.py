@@ -332,9 +332,10 @@ def test_authenticated_trial_over_vcan_is_the_vbus_trial_and_live_inspection_kee
     s = json.loads((tmp_path / "sim.json").read_text())
     assert c["rejected"] == 0 and s["rejected"] == 0 and c["timeouts"] == 0
     assert ticks(tmp_path / "c") == vbus_ticks(tmp_path, 1)
-    # The capture holds the session handshake: can_inspect does not derive session keys yet, so it
-    # says the MACs were not checked (issue 23 item 5) rather than call every frame forged.
-    assert rep["mode"] == "secured" and rep["session_keyed"] and not rep["mac_checked"] and rep["errors"] == 0, out
+    # The capture holds the session handshake: can_inspect derives the session key from its nonces
+    # and checks every frame's MAC with it, the handshake's own under the bus key.
+    assert rep["mode"] == "secured" and rep["mac_checked"] and rep["errors"] == 0, out
+    assert len(rep["sessions"]) == 1 and rep["sessions"][0]["errors"] == 0, out
     assert rep["capture_dropped"] is not None, err
     assert rep["format"].get("fd_brs", 0) == rep["frames"] == c["tx_frames"] + s["tx_frames"] - rep["capture_dropped"]
     assert rep["capture_kept_up"] or "dropped" in out

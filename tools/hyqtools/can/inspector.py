@@ -1,10 +1,13 @@
 """The receivers' checks of a stream of frames (docs/can_protocol.md): format against the DBC,
-E2E CRC over the tick it names, MAC (with a key), freshness and sequence; frames missing from a
-capture counted as capture loss, not bus errors; the bus load measured with exact stuffing."""
+E2E CRC over the tick it names, MAC (with a key: under the session key the capture's handshake
+gives, hyqtools.can.session), freshness and sequence, each session on its own; frames missing
+from a capture counted as capture loss, not bus errors; the bus load measured with exact
+stuffing."""
 import collections
 
+from hyqtools.can import session as can_session
 from hyqtools.can import wire as can_wire
-from hyqtools.can.auth import frame_mac
+from hyqtools.can.auth import TICK_BITS, frame_mac
 from hyqtools.can.dbc import bitrate, data_id, fd_bitrate, mac_length, secured_length
 from hyqtools.can.e2e import TICK_MASK, Freshness, e2e_crc
 from hyqtools.lib.firmware_params import TICK_HZ
@@ -13,10 +16,7 @@ LATE_TICKS = 1             # a frame may be captured this many ticks behind the 
 MAX_TICK_GAP = 15000      # hal/can/hyq_can_map.h HYQ_CAN_MAX_TICK_GAP: the longest catch-up
 FORM_WINDOW = 64          # without a key, the bus's form is the majority of its first DBC frames
 MAX_PENDING = 100000      # frames held for the next SYNC: beyond, no SYNC is coming (they are corrupt)
-
-
-# The start-up handshake of --bus-auth (hal/can/hyq.dbc): a capture holding it is session-keyed.
-SESSION_MESSAGES = ("SESSION_CTRL", "SESSION_NODES")
+FULL_MASK = (1 << TICK_BITS) - 1
 
 class Inspector:
     """Checks a stream of frames as the bus's receivers would, and measures it."""
@@ -29,16 +29,15 @@ class Inspector:
         self.fresh = {m.frame_id: Freshness(m, tick_ms) for m in db.messages}
         self.secured_len = {m.frame_id: secured_length(db, m) for m in db.messages}
         self.mac_len = mac_length(db)
-        self.key = key
+        self.key = key                              # the bus key (the key file), or None: MACs not checked
+        self.sessions = can_session.Sessions(key, self.mac_len)
+        self.session_rows = []                      # per session: its nonces, and the error totals at its start
+        self.offer = None                           # (frame, error totals) where the latest nonce was offered
         self.rate, self.fd_rate = bitrate(db), fd_bitrate(db)
-        self.tick = 0                               # the bus's clock: the newest tick a valid frame named
-        self.sync_tick = 0                          # the last SYNC's tick
-        self.named_tick = None                      # the last tick a SYNC's CRC named (its MAC good or not)
-        self.tick_first = self.tick_last = None     # the SYNC ticks the capture spans
-        self.syncs_seen = 0
+        self.ticks_before = 0                       # the ticks the sessions before this one spanned
+        self._new_clock()
         self.count = collections.Counter()
         self.first, self.last = {}, {}
-        self.last_counter, self.last_tick, self.newest = {}, {}, {}   # per message: its newest tick
         self.err = {k: collections.Counter() for k in (
             "crc_errors", "bad_mac", "stale", "replayed", "repeated", "bad_length", "wrong_format",
             "decode_errors")}
@@ -84,17 +83,7 @@ class Inspector:
         if m is None:
             self.unknown["%s0x%X" % ("x" if extended else "", arb_id)] += 1
             return
-        if m.name in SESSION_MESSAGES:
-            # A session-keyed capture: its MACs use a key derived from the handshake's nonces,
-            # which can_inspect does not derive yet; checking them under the bus key would call
-            # every frame forged.  Say so (mac_checked false, session_keyed) instead.  The
-            # handshake itself is counted, not judged: its freshness is its nonce, not a tick.
-            self.key, self.session_keyed = None, True
-            self.count[m.name] += 1
-            form = self._form(m, data, fd)
-            if form is not None:
-                self.forms[form] += 1
-            return
+        self.session_keyed |= m.name in can_session.MESSAGES
         self.count[m.name] += 1
         self.first.setdefault(m.name, t)
         self.last[m.name] = t
@@ -132,9 +121,27 @@ class Inspector:
             return
         self._check(t, m, arb_id, data)
 
+    def _new_clock(self):
+        """A session's clock and sequences start anew (a new trial starts at tick 0)."""
+        self.tick = 0                               # the bus's clock: the newest tick a valid frame named
+        self.clock = 0                              # ... in full, 32 bits (the MAC covers them)
+        self.sync_tick = 0                          # the last SYNC's tick
+        self.named_tick = None                      # the last tick a SYNC's CRC named (its MAC good or not)
+        self.tick_first = self.tick_last = None     # the SYNC ticks the session spans
+        self.syncs_seen = 0
+        self.last_counter, self.last_tick, self.newest = {}, {}, {}   # per message: its newest tick
+
+    def _full(self, tick):
+        """The full 32-bit tick nearest the clock with these 24 low bits (what the MAC covers)."""
+        d = (tick - self.clock) & TICK_MASK
+        return (self.clock + d - (TICK_MASK + 1 if d > TICK_MASK // 2 else 0)) & FULL_MASK
+
     def _check(self, t, m, arb_id, data):
         """CRC over the tick it names, MAC, freshness, sequence; then the plotted signals."""
         name, payload = m.name, data[:m.length]
+        if name in can_session.MESSAGES:
+            self._check_handshake(m, arb_id, data)
+            return
         fr = self.fresh[arb_id]
         tick = self._crc_tick(arb_id, payload, self.tick)
         if tick is None:
@@ -169,10 +176,47 @@ class Inspector:
                      if e2e_crc(payload, self.ids[arb_id], k) == payload[0]), None)
 
     def _mac_ok(self, m, arb_id, data, tick):
-        if not self.key:
+        key = self.sessions.frame_key()
+        if not key:
             return True
         n = m.length
-        return frame_mac(self.key, arb_id, data[:n], tick, self.mac_len) == data[n:n + self.mac_len]
+        return frame_mac(key, arb_id, data[:n], self._full(tick), self.mac_len) == data[n:n + self.mac_len]
+
+    def _check_handshake(self, m, arb_id, data):
+        """A SESSION_* frame: its CRC and MAC over the receiver's tick (0 before a trial's first SYNC),
+        its freshness by its nonce (hyqtools.can.session); an authentic answer to a new nonce begins a
+        session: the clock and sequences start anew, the frames after it are that session's."""
+        name, payload = m.name, data[:m.length]
+        tick = next((k for k in dict.fromkeys((0, self.clock))
+                     if e2e_crc(payload, self.ids[arb_id], k & TICK_MASK) == payload[0]), None)
+        if tick is None:
+            self.err["crc_errors"][name] += 1
+            return
+        nonce = m.decode(bytes(payload), decode_choices=False)["Nonce"].to_bytes(6, "big")
+        offered = self.sessions.offered
+        verdict = self.sessions.judge(name, arb_id, payload, data[m.length:m.length + self.mac_len], tick, nonce)
+        if self.sessions.offered != offered:        # a new controller's nonce: its session starts here
+            self.offer = (self.frames - 1, self._error_totals())
+        if verdict == can_session.NEW:
+            self._begin_session(nonce)
+        elif verdict != can_session.OK:
+            self.err[verdict][name] += 1
+
+    def _begin_session(self, nn):
+        if self.pending and self.named_tick is not None:
+            self._resolve_pending(self.named_tick)  # the last session's frames after its last SYNC
+        if self.tick_first is not None:
+            self.ticks_before += (self.tick_last - self.tick_first + 1) & TICK_MASK
+        nc = self.sessions.begin()[0]
+        self._new_clock()
+        at, before = self.offer if nc is not None else (self.frames - 1, self._error_totals())
+        self.session_rows.append({"nonce_ctrl": nc.hex() if nc else None, "nonce_nodes": nn.hex(),
+                                  "at_frame": at, "errors_before": before})
+
+    def _error_totals(self):
+        tot = {k: sum(c.values()) for k, c in self.err.items()}
+        tot["unknown"] = sum(self.unknown.values())
+        return tot
 
     def _plot(self, t, m, payload):
         try:
@@ -219,6 +263,7 @@ class Inspector:
             # (_sequence), so a replay of it is still caught as a repeat.
             return (self.tick - tick) & TICK_MASK <= LATE_TICKS
         self.tick = tick                            # (a frame ahead: the capture missed the SYNC of its tick)
+        self.clock = self._full(tick)
         self.tick_first = tick if self.tick_first is None else self.tick_first
         self.tick_last = tick
         return True
@@ -261,6 +306,21 @@ class Inspector:
             self.missing[name] += d - 1
         return True
 
+    def _session_report(self, totals):
+        """Each session the capture holds: its nonces, its frames (from the first frame after the
+        session before, the first session from the capture's start) and the errors among them."""
+        rows, ends = [], [r["at_frame"] for r in self.session_rows[1:]] + [self.frames]
+        end_totals = [r["errors_before"] for r in self.session_rows[1:]] + [dict(totals, unknown=sum(
+            self.unknown.values()))]
+        start = 0
+        for r, end, after in zip(self.session_rows, ends, end_totals):
+            errs = {k: after[k] - r["errors_before"][k] for k in after} if rows else dict(after)
+            rows.append({"nonce_ctrl": r["nonce_ctrl"], "nonce_nodes": r["nonce_nodes"],
+                         "key_derived": bool(self.key), "frames": end - start,
+                         "errors": sum(errs.values()), "bad_mac": errs["bad_mac"], "replayed": errs["replayed"]})
+            start = end
+        return rows
+
     def report(self):
         self._decide()                              # a capture shorter than the window
         if self.pending and self.named_tick is not None:
@@ -279,11 +339,13 @@ class Inspector:
         tot["crc_errors"] += len(self.pending)      # no SYNC came after them to name their tick
         errors = sum(tot.values()) + sum(self.unknown.values()) + self.error_frames
         missing = sum(self.missing.values())
-        ticks = (self.tick_last - self.tick_first + 1) & TICK_MASK if self.tick_first is not None else 0
+        ticks = self.ticks_before + ((self.tick_last - self.tick_first + 1) & TICK_MASK
+                                     if self.tick_first is not None else 0)
         span_s = ticks / TICK_HZ                    # lock-step: the bus time the captured ticks stand for
         r = {
             "frames": self.frames, "duration_s": dur, "bitrate": self.rate, "data_bitrate": self.fd_rate,
             "mode": self.mode or "none", "mac_checked": bool(self.key), "session_keyed": self.session_keyed,
+            "sessions": self._session_report(tot),
             "format": dict(self.formats), "forms": dict(self.forms),
             "syncs": self.count.get("SYNC", 0), "ticks_spanned": ticks,
             # measured: the frames' bus time (exact stuffing) over the capture's time

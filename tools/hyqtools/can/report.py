@@ -10,10 +10,11 @@ def print_report(r, out=sys.stdout):
     fm = r["format"]
     w("%d frames over %.3f s (%d classic, %d CAN FD of which %d with bit-rate switch): %s bus%s\n"
       % (r["frames"], r["duration_s"], fm.get("classic", 0), fm.get("fd", 0) + fm.get("fd_brs", 0),
-         fm.get("fd_brs", 0), r["mode"], "" if r["mode"] != "secured" else
-         (", MACs checked" if r["mac_checked"] else
-          ", MACs not checked (session-keyed capture: can_inspect does not derive session keys yet)"
-          if r.get("session_keyed") else ", MACs not checked (give --bus-auth KEYFILE)")))
+         fm.get("fd_brs", 0), r["mode"], "" if r["mode"] != "secured" else _macs(r)))
+    for i, s in enumerate(r["sessions"], 1):
+        w("session %d (nonces: controller %s, nodes %s): %d frames, %d errors (mac %d, replayed %d)\n"
+          % (i, s["nonce_ctrl"] or "not captured", s["nonce_nodes"], s["frames"], s["errors"], s["bad_mac"],
+             s["replayed"]))
     w("bus load over the capture's time: %.1f %% (stuff bits counted), %.1f %% worst case, of %d bit/s%s\n"
       % (r["bus_load_pct"], r["bus_load_worst_pct"], r["bitrate"],
          " (data phase %d bit/s)" % r["data_bitrate"] if fm.get("fd_brs") else ""))
@@ -41,7 +42,19 @@ def print_report(r, out=sys.stdout):
                                           r["repeated"], r["bad_length"], r["wrong_format"], r["decode_errors"],
                                           sum(unk.values()), r["error_frames"]))
     if r["mode"] == "secured" and r["mac_checked"] and r["bad_mac"] and r["bad_mac"] >= r["frames"] // 2:
-        w("nearly every MAC fails: a wrong key (--bus-auth), not forged traffic\n")
+        w("nearly every MAC fails: a wrong key (--bus-auth), not forged traffic%s\n"
+          % ("" if r["sessions"] else " -- or a capture without its session's handshake (SESSION_CTRL, "
+             "SESSION_NODES), whose key cannot be derived without it"))
+
+
+def _macs(r):
+    """What the MAC check of a secured capture was."""
+    if not r["mac_checked"]:
+        return ", MACs not checked (give --bus-auth KEYFILE)"
+    if r["sessions"]:
+        return ", MACs checked (each session under the key its handshake gives)"
+    return ", MACs checked under the bus key (no session handshake %s)" % (
+        "checked: its frames fail" if r["session_keyed"] else "in the capture")
 
 
 def print_budget(db):
