@@ -370,3 +370,21 @@ def test_a_capture_of_two_sessions_is_judged_per_session(two_sessions, tmp_path)
     assert r["bad_mac"] == 2 and r["replayed"] == 1 and r["errors"] == 3 and r["missing_frames"] == 0
     assert next(m for m in r["messages"] if m["name"] == "SESSION_CTRL")["replayed"] == 1
     assert "session 2" in p.stdout
+
+
+def test_the_mac_covers_the_full_32_bit_tick(tmp_path):
+    """SYNCs across tick 2**24, where the wire's 24-bit Tick wraps, sealed as a key holder would
+    (can_attacker: the MAC over the whole 32-bit tick): every MAC checks.  One sealed over the tick's
+    low 24 bits only (what can_inspect used to compute) is a MAC failure."""
+    key = bytes.fromhex(KEY_HEX)
+    m = BY_NAME["SYNC"]
+    ticks = range((1 << 24) - 3, (1 << 24) + 3)
+    frames = [A.seal(m, {"Tick": k & 0xFFFFFF}, k, k, key) for k in ticks]
+    rows = [(0.004 * i, f.arb, f.data, True, True) for i, f in enumerate(frames)]
+    keyfile = A.write_key(tmp_path / "bus.hex", KEY_HEX)
+    p, r = inspect(tmp_path, rows, "--bus-auth", str(keyfile))
+    assert p.returncode == 0 and r["errors"] == 0 and r["syncs"] == r["ticks_spanned"] == 6, p.stdout
+    k = (1 << 24) + 3
+    short = A.seal(m, {"Tick": k & 0xFFFFFF}, k & 0xFFFFFF, k, key)         # the MAC over 24 bits
+    p, r = inspect(tmp_path, rows + [(0.004 * 6, short.arb, short.data, True, True)], "--bus-auth", str(keyfile))
+    assert r["bad_mac"] == r["errors"] == 1, r

@@ -9,7 +9,7 @@ from hyqtools.can import session as can_session
 from hyqtools.can import wire as can_wire
 from hyqtools.can.auth import TICK_BITS, frame_mac
 from hyqtools.can.dbc import bitrate, data_id, fd_bitrate, mac_length, secured_length
-from hyqtools.can.e2e import TICK_MASK, Freshness, e2e_crc
+from hyqtools.can.e2e import TICK_MASK, Freshness, e2e_crc, get_bits
 from hyqtools.lib.firmware_params import TICK_HZ
 
 LATE_TICKS = 1             # a frame may be captured this many ticks behind the bus's clock
@@ -132,9 +132,12 @@ class Inspector:
         self.last_counter, self.last_tick, self.newest = {}, {}, {}   # per message: its newest tick
 
     def _full(self, tick):
-        """The full 32-bit tick nearest the clock with these 24 low bits (what the MAC covers)."""
+        """The full 32-bit tick nearest the clock with these 24 low bits (what the MAC covers); never
+        before tick 0 (a capture from the middle of a trial longer than 2**24 ticks, 18.6 h, is read
+        as if it started in the first 2**24)."""
         d = (tick - self.clock) & TICK_MASK
-        return (self.clock + d - (TICK_MASK + 1 if d > TICK_MASK // 2 else 0)) & FULL_MASK
+        behind = d > TICK_MASK // 2 and self.clock + d > TICK_MASK
+        return (self.clock + d - (TICK_MASK + 1 if behind else 0)) & FULL_MASK
 
     def _check(self, t, m, arb_id, data):
         """CRC over the tick it names, MAC, freshness, sequence; then the plotted signals."""
@@ -192,7 +195,8 @@ class Inspector:
         if tick is None:
             self.err["crc_errors"][name] += 1
             return
-        nonce = m.decode(bytes(payload), decode_choices=False)["Nonce"].to_bytes(6, "big")
+        sig = m.get_signal_by_name("Nonce")
+        nonce = get_bits(payload, sig.start, sig.length).to_bytes(sig.length // 8, "big")
         offered = self.sessions.offered
         verdict = self.sessions.judge(name, arb_id, payload, data[m.length:m.length + self.mac_len], tick, nonce)
         if self.sessions.offered != offered:        # a new controller's nonce: its session starts here
