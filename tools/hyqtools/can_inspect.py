@@ -14,7 +14,9 @@ frame of the DBC's length, or -- an authenticated bus -- a CAN FD frame of the
 secured length; each frame on its own, against the bus's form: the key's, or
 without one the majority of the first frames'), the E2E CRC over the tick it
 names, the MAC (with --bus-auth: a frame whose CRC holds and MAC fails is a
-MAC failure -- all of them, with a wrong key), freshness (a frame of an
+MAC failure -- all of them, with a wrong key; each session's frames under the
+key its handshake's nonces give, SESSION_CTRL under the bus key, and an
+earlier session's SESSION_CTRL a replay), freshness (a frame of an
 earlier tick than the bus's is stale) and sequence (a frame of an earlier
 tick than its message's newest is a replay, the same one again a repeat).
 Frames missing from the capture (gaps ahead in a message's ticks or counters)
@@ -50,7 +52,8 @@ def build_parser():
     ap.add_argument("--iface", help="inspect live traffic on this SocketCAN interface")
     ap.add_argument("--seconds", type=cli.real(1e-3, 1e6), default=10.0, help="live: how long to listen (default 10)")
     ap.add_argument("--capture", help="live: keep the candump capture here (default: a temporary file)")
-    ap.add_argument("--bus-auth", metavar="KEYFILE", help="the bus key: check every frame's MAC")
+    ap.add_argument("--bus-auth", metavar="KEYFILE",
+                    help="the bus key: check every frame's MAC (each session's under the key its handshake gives)")
     ap.add_argument("--dbc", default=dbc.DBC)
     ap.add_argument("--plot", nargs="+", metavar="MSG.SIGNAL", default=[], help="plot these signals over time")
     ap.add_argument("--plot-out", default="can_signals.png", help="figure file for --plot")

@@ -43,7 +43,7 @@ def print_report(r, out=sys.stdout):
                                           sum(unk.values()), r["error_frames"]))
     if r["mode"] == "secured" and r["mac_checked"] and r["bad_mac"] and r["bad_mac"] >= r["frames"] // 2:
         w("nearly every MAC fails: a wrong key (--bus-auth), not forged traffic%s\n"
-          % ("" if r["sessions"] else " -- or a capture without its session's handshake (SESSION_CTRL, "
+          % ("" if r["session_keyed"] else " -- or a capture without its session's handshake (SESSION_CTRL, "
              "SESSION_NODES), whose key cannot be derived without it"))
 
 
