@@ -8,6 +8,7 @@ default (10 s), and a step waits for the event it needs (the trial running)
 rather than for a fixed time.  Only tick counts and frame counts are asserted."""
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -47,6 +48,26 @@ def start_sim(tmp_path, *args):
     p = subprocess.Popen([str(SIM), "--bus=can:%s" % IFACE, "--stats=%s" % (tmp_path / "sim.json"), "--quiet",
                           "--idle-timeout=120", *args], cwd=str(REPO), stderr=subprocess.PIPE, text=True)
     _LIVE.append(p)
+    return p
+
+
+def start_sim_listening(tmp_path, *args):
+    """hyq_sim, once it listens on the bus (its socket bound: it says so on stderr), so that it
+    receives every frame the controller sends.  Started together, the controller's first
+    SESSION_CTRL frames (re-sent every 250 ms until answered) can go out before the simulator's
+    socket exists: the 2 frames of 2525 that made this test an xfail, 5 of 2528 and 9 of 1272 in
+    later runs (docs/threat_model.md, "Over vcan, measured")."""
+    p = subprocess.Popen([str(SIM), "--bus=can:%s" % IFACE, "--stats=%s" % (tmp_path / "sim.json"),
+                          "--idle-timeout=120", *args], cwd=str(REPO), stderr=subprocess.PIPE)
+    _LIVE.append(p)
+    said, end = b"", time.time() + LIVENESS
+    while b"waiting for the controller" not in said and time.time() < end:
+        if select.select([p.stderr], [], [], max(0.0, end - time.time()))[0]:
+            chunk = os.read(p.stderr.fileno(), 4096)     # (no buffered reader: select sees all there is)
+            if not chunk:
+                break
+            said += chunk
+    assert b"waiting for the controller" in said, "hyq_sim did not come up: %r" % said
     return p
 
 
@@ -357,10 +378,6 @@ def test_wrong_key_or_one_sided_auth_over_vcan_fails_at_start_up(tmp_path):
         assert p.returncode == 2 and len(lines) == 1 and ctrl_needle in lines[0], p.stderr
 
 
-@pytest.mark.xfail(strict=False, reason="over a real vcan the replay's timing is the kernel's: in one run of "
-                   "2026-12-22 the simulator accepted 2523 of the controller's 2525 genuine frames (two lost to "
-                   "the replayed ones), so 'no degradation by rejected frames' (issue 23 item 4) is not shown "
-                   "over vcan; no replayed frame was accepted in either run")
 def test_a_replay_across_sessions_over_vcan_is_never_accepted(tmp_path):
     """Issue 23's attack, repeated: frames recorded in an earlier trial with
     the same key (another seed, here over vbus in this VM), every one sent
@@ -391,7 +408,7 @@ def test_a_replay_across_sessions_over_vcan_is_never_accepted(tmp_path):
                     A.send_socketcan(bus, f)
                     sent.append(f)
 
-    sim = start_sim(tmp_path, "--bus-auth=%s" % key, "--seed=2")
+    sim = start_sim_listening(tmp_path, "--bus-auth=%s" % key, "--seed=2")
     th = threading.Thread(target=attacker, daemon=True)
     th.start()
     c_run = ctrl(tmp_path, "c", "", "--duration=2", "--seed=2", "--bus-auth=%s" % key)
@@ -405,7 +422,8 @@ def test_a_replay_across_sessions_over_vcan_is_never_accepted(tmp_path):
     assert len(sent) > 1000, len(sent)
     # accepted: exactly the other end's frames (the nodes' last answers to SHUTDOWN may come after the
     # controller's last read); everything else each end received was rejected
-    assert s["accepted"] == c["tx_frames"]
+    assert c["tx_full"] == 0 and s["tx_full"] == 0
+    assert s["accepted"] == c["tx_frames"], (json.dumps(c), json.dumps(s))
     assert 0 <= s["tx_frames"] - c["accepted"] <= 6                      # one per node, as hil_check allows
     assert c["rejected"] == c["rx_frames"] - c["accepted"] > 0 and s["rejected"] == s["rx_frames"] - s["accepted"] > 0
     # every rejection has its reason (hyq_can_rejected's sum): a replayed frame fails its MAC, or is
