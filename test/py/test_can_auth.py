@@ -119,16 +119,20 @@ def test_replays_under_authentication_are_rejected(tmp_path, key):
     ("k.hex", KEY_HEX.encode(), 0o644, "permissions 0644 are too open"),  # as ssh refuses a private key
     ("k.hex", KEY_HEX.encode(), 0o666, "chmod 600"), ("k.bin", bytes(range(1, 17)), 0o777, "permissions 0777"),
 ])
-def test_bad_key_files_are_one_line_exit_2_on_both_programs(tmp_path, name, content, mode, needle):
+def test_bad_key_files_are_one_line_exit_2_on_every_program(tmp_path, name, content, mode, needle):
+    """hyq_ctrl, hyq_sim and can_inspect (hyqtools.can.auth.read_key) refuse the same key files."""
     path = tmp_path / name
     if content is not None:
         path.write_bytes(content)
         path.chmod(mode)
+    capture = tmp_path / "empty.log"
+    capture.write_text("")
     for prog, args in ((CTRL, ["--hal=vbus", "--out=%s" % tmp_path, "--quiet", "--no-plots"]),
-                       (SIM, ["--bus=can:vcan0"])):
+                       (SIM, ["--bus=can:vcan0"]),
+                       (sys.executable, ["-m", "hyqtools.can_inspect", str(capture)])):
         p = subprocess.run([str(prog), *args, "--bus-auth=%s" % path], capture_output=True, text=True, timeout=60)
         lines = p.stderr.strip().splitlines()
-        assert p.returncode == 2 and len(lines) == 1 and needle in lines[0], (prog.name, p.stderr)
+        assert p.returncode == 2 and len(lines) == 1 and needle in lines[0], (Path(prog).name, p.stderr)
 
 
 def test_mismatched_ends_fail_at_start_up(tmp_path, key):

@@ -265,8 +265,7 @@ def test_a_wrong_key_is_named_as_mac_failures(secured, tmp_path):
     """Every frame of an authenticated capture checked with another key: each one a
     MAC failure (not a CRC error: they were 15,991 of them), and said so."""
     rows, _key = secured
-    other = tmp_path / "other.key"
-    other.write_text("00112233445566778899aabbccddeeff")
+    other = A.write_key(tmp_path / "other.hex", "00112233445566778899aabbccddeeff")
     p, r = inspect(tmp_path, rows, "--bus-auth", str(other))
     assert p.returncode == 1
     assert r["bad_mac"] == len(rows) and r["crc_errors"] == 0 and r["errors"] == len(rows), r
