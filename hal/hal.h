@@ -119,6 +119,14 @@ typedef struct {
     void (*close)(hal_t *h);
     /* Optional.  The world side's own faults and counters so far. */
     int  (*health)(hal_t *h, hal_health_t *out);
+    /* Optional.  The backend's complete state between two ticks (the
+     * simulator's and its own), as checkpoint sections (sim_bridge/checkpoint.h,
+     * docs/checkpoints.md).  save: the bytes into buf (len of room; buf NULL:
+     * nothing written) and their number, or -errno with h->error; restore,
+     * into a backend opened with the same configuration: 0, or -errno with
+     * h->error and the backend unchanged. */
+    long (*checkpoint_save)(hal_t *h, uint8_t *buf, size_t len);
+    int  (*checkpoint_restore)(hal_t *h, const uint8_t *buf, size_t len);
 } hal_ops_t;
 
 struct hal {
@@ -150,6 +158,10 @@ static inline int hal_inject(hal_t *h, const hal_fault_spec_t *fault)
 { return h->ops->inject ? h->ops->inject(h, fault) : -ENOTSUP; }
 static inline int hal_health(hal_t *h, hal_health_t *out)
 { return h->ops->health ? h->ops->health(h, out) : -ENOTSUP; }
+
+/* Optional: -ENOTSUP (h->error says so) where the backend cannot be checkpointed. */
+long hal_checkpoint_save(hal_t *h, uint8_t *buf, size_t len);
+int  hal_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len);
 
 /* Whether the open backend has an optional operation or sensor (to refuse an
  * option before the trial starts rather than fail in it). */

@@ -13,6 +13,7 @@
 
 #include "fault_codes.h"
 #include "hyq_sim.h"
+#include "sim_checkpoint.h"
 #include "hyq_timing.h"
 #include "world.h"
 
@@ -118,6 +119,59 @@ static int ode_push(hal_t *h, const double f_world[3])
     return 0;
 }
 
+/* The checkpoint: the simulator's section, then this backend's own (its tick
+ * counter, the first trip it saw). */
+static void ode_state_io(ckpt_io_t *io, void *state)
+{
+    hal_ode_t *self = state;
+    ckpt_io_u64(io, &self->tick, 1);
+    uint64_t trip = (uint64_t)self->first_trip_tick;
+    ckpt_io_u64(io, &trip, 1);
+    if (io->mode == CKPT_IO_READ)
+        self->first_trip_tick = (int64_t)trip;
+}
+
+static void ode_identity(uint8_t digest[CKPT_DIGEST_LEN]) { ckpt_sha256("hal ode", 7, digest); }
+
+static long ode_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
+{
+    hal_ode_t *self = h->priv;
+    uint8_t id[CKPT_DIGEST_LEN];
+    ode_identity(id);
+    const size_t sim_len = hyq_sim_checkpoint_size(self->sim);
+    const size_t own_len = ckpt_save_visit(NULL, 0, CKPT_KIND_HAL, id, ode_state_io, self);
+    if (!buf)
+        return (long)(sim_len + own_len);
+    if (len < sim_len + own_len) {
+        snprintf(h->error, sizeof(h->error), "--hal=ode checkpoint: %zu bytes of room, %zu needed", len,
+                 sim_len + own_len);
+        return -ENOSPC;
+    }
+    if (hyq_sim_checkpoint_save(self->sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
+        return -EINVAL;
+    ckpt_save_visit(buf + sim_len, own_len, CKPT_KIND_HAL, id, ode_state_io, self);
+    return (long)(sim_len + own_len);
+}
+
+static int ode_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
+{
+    hal_ode_t *self = h->priv;
+    uint8_t id[CKPT_DIGEST_LEN];
+    ode_identity(id);
+    const size_t sim_len = ckpt_section_len_at(buf, len);
+    if (sim_len == 0 || sim_len > len) {
+        snprintf(h->error, sizeof(h->error), "--hal=ode checkpoint truncated or not one (%zu bytes)", len);
+        return -EINVAL;
+    }
+    hal_ode_t own = *self;   /* the backend stays as it is if either section is refused */
+    if (ckpt_restore_visit(buf + sim_len, len - sim_len, CKPT_KIND_HAL, id, ode_state_io, &own, h->error,
+                           sizeof(h->error)) != 0 ||
+        hyq_sim_checkpoint_restore(self->sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
+        return -EINVAL;
+    *self = own;
+    return 0;
+}
+
 static void ode_close(hal_t *h)
 {
     hal_ode_t *self = h->priv;
@@ -140,4 +194,6 @@ const hal_ops_t hal_ode_ops = {
     .push = ode_push,
     .close = ode_close,
     .health = ode_health,
+    .checkpoint_save = ode_checkpoint_save,
+    .checkpoint_restore = ode_checkpoint_restore,
 };

@@ -75,3 +75,20 @@ void hal_list(char *buf, size_t len)
         used += (size_t)n;
     }
 }
+
+static int no_checkpoint(hal_t *h)
+{
+    snprintf(h->error, sizeof(h->error), "--hal=%s cannot be checkpointed (the backends that can: ode, vbus)",
+             h->ops->name);
+    return -ENOTSUP;
+}
+
+long hal_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
+{
+    return h->ops->checkpoint_save ? h->ops->checkpoint_save(h, buf, len) : no_checkpoint(h);
+}
+
+int hal_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
+{
+    return h->ops->checkpoint_restore ? h->ops->checkpoint_restore(h, buf, len) : no_checkpoint(h);
+}

@@ -223,13 +223,20 @@ static const char *kind_name(uint32_t kind)
     switch (kind) {
     case CKPT_KIND_SIM: return "simulator";
     case CKPT_KIND_CTRL: return "controller";
+    case CKPT_KIND_HAL: return "HAL backend";
+    case CKPT_KIND_TRIAL: return "trial";
     default: return "unknown";
     }
 }
 
 static const char *identity_name(uint32_t kind)
 {
-    return kind == CKPT_KIND_SIM ? "robot model or world options" : "controller configuration";
+    switch (kind) {
+    case CKPT_KIND_SIM: return "robot model or world options";
+    case CKPT_KIND_CTRL: return "controller configuration";
+    case CKPT_KIND_HAL: return "HAL backend";
+    default: return "program";
+    }
 }
 
 int ckpt_refuse(char *err, size_t errlen, ckpt_error_t code, const char *fmt, ...)
@@ -291,5 +298,52 @@ int ckpt_open(const uint8_t *buf, size_t len, uint32_t kind, const uint8_t ident
     *payload_len = (size_t)plen;
     if (err && errlen)
         err[0] = '\0';
+    return 0;
+}
+
+/* ------------------------------------------------------------ files of sections, small sections */
+size_t ckpt_section_len_at(const uint8_t *buf, size_t len)
+{
+    if (!buf || len < CKPT_HEADER_LEN || memcmp(buf, MAGIC, CKPT_MAGIC_LEN) != 0)
+        return 0;
+    const uint64_t plen = get_le(buf + CKPT_OFF_LENGTH, 8);
+    if (plen > SIZE_MAX - CKPT_HEADER_LEN - CKPT_TRAILER_LEN)
+        return 0;
+    return ckpt_section_size((size_t)plen);
+}
+
+size_t ckpt_save_visit(void *buf, size_t len, uint32_t kind, const uint8_t identity[CKPT_DIGEST_LEN],
+                       ckpt_visit_t visit, void *state)
+{
+    ckpt_io_t io;
+    ckpt_io_size(&io);
+    visit(&io, state);
+    const size_t plen = io.pos, need = ckpt_section_size(plen);
+    if (!buf)
+        return need;
+    if (len < need)
+        return 0;
+    ckpt_io_write(&io, (uint8_t *)buf + CKPT_HEADER_LEN, plen);
+    visit(&io, state);   /* WRITE reads only */
+    ckpt_seal(buf, kind, identity, plen);
+    return need;
+}
+
+int ckpt_restore_visit(const void *buf, size_t len, uint32_t kind, const uint8_t identity[CKPT_DIGEST_LEN],
+                       ckpt_visit_t visit, void *state, char *err, size_t errlen)
+{
+    const uint8_t *payload;
+    size_t plen;
+    const int rc = ckpt_open(buf, len, kind, identity, &payload, &plen, err, errlen);
+    if (rc != 0)
+        return rc;
+    ckpt_io_t io;
+    ckpt_io_size(&io);
+    visit(&io, state);
+    if (io.pos != plen)
+        REFUSE(CKPT_E_CORRUPT, "the %s checkpoint holds %zu bytes of state, this build's is %zu", kind_name(kind),
+               plen, io.pos);
+    ckpt_io_read(&io, payload, plen);
+    visit(&io, state);
     return 0;
 }

@@ -41,6 +41,8 @@ extern "C" {
 /* Section kinds: four ASCII letters read as a little-endian word. */
 #define CKPT_KIND_SIM  0x4d495348u   /* "HSIM" */
 #define CKPT_KIND_CTRL 0x4c525443u   /* "CTRL" */
+#define CKPT_KIND_HAL  0x424c4148u   /* "HALB": a HAL backend's own state (hal/) */
+#define CKPT_KIND_TRIAL 0x41495254u  /* "TRIA": a program's trial (tools/hyq_ctrl/trial_checkpoint.c) */
 
 /* Why a checkpoint was refused (returned negated). */
 typedef enum {
@@ -105,6 +107,20 @@ int  ckpt_open(const uint8_t *buf, size_t len, uint32_t kind, const uint8_t iden
 /* The one line of a refusal into err (when errlen > 0); returns -code. */
 int  ckpt_refuse(char *err, size_t errlen, ckpt_error_t code, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
+/* The whole length of the section at buf as its header gives it (a file of
+ * several sections is split with it), or 0 when len cannot hold a header or
+ * buf does not start with the magic. */
+size_t ckpt_section_len_at(const uint8_t *buf, size_t len);
+/* The small sections (a backend's, a program's): one visit function lists the
+ * fields of `state`.  Save: the sealed section into buf (len bytes of room;
+ * buf NULL: nothing written); its size, or 0 when len is too small.
+ * Restore: ckpt_open, then the fields into state; 0, or -CKPT_E_* with one
+ * line in err and state untouched. */
+typedef void (*ckpt_visit_t)(ckpt_io_t *io, void *state);
+size_t ckpt_save_visit(void *buf, size_t len, uint32_t kind, const uint8_t identity[CKPT_DIGEST_LEN],
+                       ckpt_visit_t visit, void *state);
+int ckpt_restore_visit(const void *buf, size_t len, uint32_t kind, const uint8_t identity[CKPT_DIGEST_LEN],
+                       ckpt_visit_t visit, void *state, char *err, size_t errlen);
 /* SHA-256 of n bytes (the tests reseal altered sections with it). */
 void ckpt_sha256(const void *data, size_t n, uint8_t digest[CKPT_DIGEST_LEN]);
 

@@ -203,13 +203,17 @@ void bus_on_heartbeat(hal_bus_t *b, int idx, const hyq_can_frame_t *f);
 int bus_health(hal_t *h, hal_health_t *out);
 void bus_stats(const hal_bus_t *b, hal_bus_stats_t *out);
 
-/* A bus backend's operations table: its name, help and open, and the operations both share. */
-#define HAL_BUS_OPS(NAME, HELP, OPEN)                                                                      \
-    {                                                                                                      \
-        .name = (NAME), .help = (HELP), .open = (OPEN), .read_sensors = bus_read_sensors,                  \
-        .write_command = bus_write_command, .ground_truth = NULL, .inject = bus_inject, .finish = bus_finish, \
-        .close = bus_close, .health = bus_health,                                                          \
-    }
+/* bus_checkpoint.c: vbus's state as checkpoint sections (hal.h). */
+long bus_checkpoint_save(hal_t *h, uint8_t *buf, size_t len);
+int bus_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len);
+
+/* A bus backend's operations table: its name, help and open, and the operations both share
+ * (HAL_BUS_OPS_FIELDS: the same as initialisers, for a table with more). */
+#define HAL_BUS_OPS_FIELDS(NAME, HELP, OPEN)                                                               \
+    .name = (NAME), .help = (HELP), .open = (OPEN), .read_sensors = bus_read_sensors,                      \
+    .write_command = bus_write_command, .ground_truth = NULL, .inject = bus_inject, .finish = bus_finish,     \
+    .close = bus_close, .health = bus_health
+#define HAL_BUS_OPS(NAME, HELP, OPEN) { HAL_BUS_OPS_FIELDS(NAME, HELP, OPEN) }
 
 /* hal_vbus.c: the in-process nodes answer what the controller sent; a frame into log=PATH. */
 void vbus_pump(void *user);

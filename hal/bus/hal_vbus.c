@@ -85,7 +85,11 @@ static int vbus_open(hal_t *h, const char *args, const hal_config_t *hc)
     return bus_open_common(h, b);
 }
 
-const hal_ops_t hal_vbus_ops = HAL_BUS_OPS("vbus",
-    "[stats=PATH,log=PATH,auth=KEYFILE,inject=PATH]: the ODE HyQ in this process behind the CAN frames (codec + "
-    "E2E), deterministic",
-    vbus_open);
+const hal_ops_t hal_vbus_ops = {
+    HAL_BUS_OPS_FIELDS("vbus",
+        "[stats=PATH,log=PATH,auth=KEYFILE,inject=PATH]: the ODE HyQ in this process behind the CAN frames (codec + "
+        "E2E), deterministic",
+        vbus_open),
+    .checkpoint_save = bus_checkpoint_save,
+    .checkpoint_restore = bus_checkpoint_restore,
+};
