@@ -402,3 +402,37 @@ void cli_echo_json(json_out_t *j, const cli_option_t *opts, size_t n, cli_echo_t
             cli_echo_group(j, opts, n, o->group);
     }
 }
+
+/* ---- comparing runs (resuming a checkpoint) */
+
+const uint32_t CLI_ACTS_NEVER = UINT32_MAX;
+
+static int same_string(const char *a, const char *b) { return a == b || (a && b && strcmp(a, b) == 0); }
+
+int cli_same_value(const cli_option_t *a, const cli_option_t *b)
+{
+    switch (a->field.type) {
+    case CLI_T_STR: return same_string(*(const char *const *)a->field.p, *(const char *const *)b->field.p);
+    case CLI_T_LIST: {
+        const cli_list_t *la = a->field.p, *lb = b->field.p;
+        if (la->n != lb->n)
+            return 0;
+        for (int k = 0; k < la->n; k++)
+            if (!same_string(la->items[k], lb->items[k]))
+                return 0;
+        return 1;
+    }
+    default: return memcmp(a->field.p, b->field.p, (size_t)a->field.size * a->field.count) == 0;
+    }
+}
+
+const cli_option_t *cli_row_of(const cli_option_t *opts, size_t n, const char *arg, int *value_follows)
+{
+    *value_follows = 0;
+    if (strncmp(arg, "--", 2) != 0)
+        return NULL;
+    const char *name = arg + 2, *eq = strchr(name, '=');
+    const cli_option_t *o = find(opts, n, name, eq ? (size_t)(eq - name) : strlen(name));
+    *value_follows = o && o->kind != CLI_FLAG && !eq;
+    return o;
+}

@@ -82,7 +82,15 @@ typedef struct {
     const char *json_given;   /* CLI_STRING: echoed as "json_given": given or not, then json only if given */
     int *seen;                /* optional: set to 1 when given */
     const char *default_text; /* optional: the default in words, where the value would not say it ("" = none) */
+    /* optional: the tick from which the option acts on the run (a field of
+     * the configuration, e.g. the disturbance's start, or &CLI_ACTS_NEVER for
+     * the program's own settings); NULL: from the start.  A run resumed from a
+     * checkpoint may change only what acts from the checkpoint's tick on. */
+    const uint32_t *acts_from;
 } cli_option_t;
+
+/* acts_from of the options that never change the run (output, display, pacing). */
+extern const uint32_t CLI_ACTS_NEVER;
 
 /* Parses argv[1..]; returns 0, 1 for --help or -h anywhere (nothing is set
  * then, so the usage can show the defaults), or -1 with a one-line message
@@ -94,6 +102,12 @@ void cli_usage(FILE *out, const char *prog, const char *summary, const cli_optio
  * group's rows as one object where its first row stands; CLI_ECHO_SUMMARY:
  * the rows of no group marked CLI_ECHO_SUMMARY. */
 void cli_echo_json(json_out_t *j, const cli_option_t *opts, size_t n, cli_echo_t which);
+/* Whether two rows of the same table, bound to two instances of its
+ * structure, hold the same value (bit for bit; strings and lists by content). */
+int cli_same_value(const cli_option_t *a, const cli_option_t *b);
+/* The row an argument "--name[=value]" sets, or NULL; *value_follows: the
+ * row takes a value and the argument has no "=" (the next one is it). */
+const cli_option_t *cli_row_of(const cli_option_t *opts, size_t n, const char *arg, int *value_follows);
 /* One group's rows as the object of that name. */
 void cli_echo_group(json_out_t *j, const cli_option_t *opts, size_t n, const char *group);
 
