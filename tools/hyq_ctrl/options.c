@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "hal.h"
@@ -59,12 +60,14 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { .name = "test", .kind = CLI_REAL, .field = CLI_INT(&c->schedule.test_ticks), .scale = HYQ_TICK_HZ,
           .min = 0.0, .max = 1e5, .help = "testing phase [s]", .echo = CLI_ECHO_RECORD, .json = "test_s" },
         { .name = "delay-at", .kind = CLI_REAL, .field = CLI_INT(&c->delay_start_tick), .scale = HYQ_TICK_HZ,
-          .min = 0.0, .max = 1e6, .help = "disturbance start [s]", .echo = CLI_ECHO_RECORD, .json = "delay_at_s" },
+          .min = 0.0, .max = 1e6, .help = "disturbance start [s]", .echo = CLI_ECHO_RECORD, .json = "delay_at_s",
+          .acts_from = &c->delay_start_tick },
         { .name = "delay-ticks", .kind = CLI_COUNT, .field = CLI_INT(&c->delay_ticks), .min = 0,
           .max = DELAY_MAX_TICKS - 1, .help = "disturbance delay [control ticks], 0 = off", .echo = CLI_ECHO_RECORD,
-          .json = "delay_ticks" },
+          .json = "delay_ticks", .acts_from = &c->delay_start_tick },
         { .name = "delay-for", .kind = CLI_REAL, .field = CLI_INT(&c->delay_len_ticks), .scale = HYQ_TICK_HZ,
-          .min = 0.0, .max = 1e6, .help = "disturbance duration [s]", .echo = CLI_ECHO_RECORD, .json = "delay_for_s" },
+          .min = 0.0, .max = 1e6, .help = "disturbance duration [s]", .echo = CLI_ECHO_RECORD, .json = "delay_for_s",
+          .acts_from = &c->delay_start_tick },
         { .name = "freq", .kind = CLI_REAL, .field = CLI_F32(&c->trot.freq_hz), .min = 0.5, .max = 3.0,
           .help = "trot frequency [Hz]", .echo = CLI_ECHO_RECORD, .json = "freq_hz" },
         NET_OPT_HIDDEN(&c->elm),
@@ -127,18 +130,18 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
           .help = "test hook: every trot-generator output is NaN from the test phase on (tests only)",
           .echo = CLI_ECHO_RECORD, .json = "test_hook_nan_clock", .group = realism },
         /* the program's own */
-        { .name = "out", .kind = CLI_STRING, .field = CLI_STR(&o->out_dir), .help = "output directory" },
-        { .name = "quiet", .kind = CLI_FLAG, .field = CLI_INT(&o->quiet), .help = "no progress bar, no report" },
-        { .name = "no-plots", .kind = CLI_FLAG, .field = CLI_INT(&o->no_plots), .help = "do not draw the figures" },
+        { .name = "out", .kind = CLI_STRING, .field = CLI_STR(&o->out_dir), .help = "output directory", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "quiet", .kind = CLI_FLAG, .field = CLI_INT(&o->quiet), .help = "no progress bar, no report", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "no-plots", .kind = CLI_FLAG, .field = CLI_INT(&o->no_plots), .help = "do not draw the figures", .acts_from = &CLI_ACTS_NEVER },
         { .name = "fault", .kind = CLI_LIST, .field = CLI_LST(&o->fault_args),
           .help = "inject a fault KIND:ARGS, repeatable (docs/faults.md)" },
         WORLD_OPT_URDF(&o->world),
         { .name = "lcm-url", .kind = CLI_STRING, .field = CLI_STR(&o->lcm_url),
           .help = "also publish the trial log's events live on LCM, e.g. udpm://239.255.76.67:7667?ttl=0",
-          .default_text = "off" },
+          .default_text = "off", .acts_from = &CLI_ACTS_NEVER },
         { .name = "realtime", .kind = CLI_FLAG, .field = CLI_INT(&o->realtime),
           .help = "pace the ticks at the control rate of the wall clock, whatever the backend (the trial is the same)",
-          .echo = CLI_ECHO_RECORD, .json = "realtime" },
+          .echo = CLI_ECHO_RECORD, .json = "realtime", .acts_from = &CLI_ACTS_NEVER },
         /* echoed as "bus_auth": true/false and the key file's name at most, never the key */
         { .name = "bus-auth", .kind = CLI_STRING, .field = CLI_STR(&o->bus_auth_keyfile),
           .help = "authenticate every bus frame (CAN FD, AES-CMAC) with the 128-bit key in KEYFILE (NAME.hex: 32 hex "
@@ -146,7 +149,16 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
           .echo = CLI_ECHO_RECORD, .json = "bus_auth_keyfile", .json_given = "bus_auth", .default_text = "off" },
         { .name = "rerun", .kind = CLI_STRING, .field = CLI_STR(&o->rerun_addr),
           .help = "also stream the trial live to the Rerun viewer at HOST:PORT, e.g. 127.0.0.1:9876 (docs/tools.md)",
-          .default_text = "off" },
+          .default_text = "off", .acts_from = &CLI_ACTS_NEVER },
+        /* checkpoints (docs/checkpoints.md, "The program") */
+        { .name = "checkpoint-at", .kind = CLI_STRING, .field = CLI_STR(&o->checkpoint_at),
+          .help = "write the trial's complete state at these simulated times S[,S...] [s] (DIR/tS.ckpt)",
+          .default_text = "none", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "checkpoint-dir", .kind = CLI_STRING, .field = CLI_STR(&o->checkpoint_dir),
+          .help = "where --checkpoint-at writes", .default_text = "--out", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "resume", .kind = CLI_STRING, .field = CLI_STR(&o->resume_path),
+          .help = "continue the trial of checkpoint FILE; the options given change only what acts after its time",
+          .default_text = "off", .acts_from = &CLI_ACTS_NEVER },
     };
     _Static_assert(sizeof(rows) / sizeof(rows[0]) <= CTRL_MAX_OPTIONS, "CTRL_MAX_OPTIONS too small");
     memcpy(t, rows, sizeof(rows));
@@ -195,6 +207,67 @@ static int finish_trace(ctrl_options_t *o, char *err, size_t errlen)
     return 0;
 }
 
+/* --checkpoint-at's times as ticks, ascending.  0, or -1 with a message. */
+static int finish_checkpoints(ctrl_options_t *o, char *err, size_t errlen)
+{
+    if ((o->checkpoint_at || o->resume_path) && o->n_faults > 0) {
+        snprintf(err, errlen, "--fault cannot be checkpointed (the faults' streams are not carried): leave out "
+                 "--checkpoint-at and --resume");
+        return -1;
+    }
+    if (o->checkpoint_dir && !o->checkpoint_at) {
+        snprintf(err, errlen, "--checkpoint-dir needs --checkpoint-at");
+        return -1;
+    }
+    o->n_checkpoints = 0;
+    const uint64_t total = (uint64_t)llround(o->duration_s * HYQ_TICK_HZ);
+    for (const char *p = o->checkpoint_at; p && *p;) {
+        char *end;
+        const double s = strtod(p, &end);
+        const uint64_t tick = (uint64_t)llround(s * HYQ_TICK_HZ);
+        if (end == p || (*end && *end != ',') || !(s >= 0.0) || tick >= total) {
+            snprintf(err, errlen, "--checkpoint-at=%s: expected times S[,S...] in [0, %g) s", o->checkpoint_at,
+                     o->duration_s);
+            return -1;
+        }
+        if (o->n_checkpoints == CTRL_MAX_CHECKPOINTS || (o->n_checkpoints > 0 &&
+                                                         tick <= o->checkpoint_ticks[o->n_checkpoints - 1])) {
+            snprintf(err, errlen, "--checkpoint-at=%s: at most %d times, ascending", o->checkpoint_at,
+                     CTRL_MAX_CHECKPOINTS);
+            return -1;
+        }
+        o->checkpoint_ticks[o->n_checkpoints++] = tick;
+        p = *end ? end + 1 : end;
+    }
+    return 0;
+}
+
+/* The arguments that decide the trial (every row's but the program's own),
+ * NUL-separated into o->trial_args.  0, or -1 with a message. */
+static int keep_trial_args(ctrl_options_t *o, int argc, char **argv, char *err, size_t errlen)
+{
+    o->trial_args_len = o->n_trial_args = 0;
+    for (int i = 1; i < argc; i++) {
+        int value_follows;
+        const cli_option_t *row = cli_row_of(o->table, o->n_table, argv[i], &value_follows);
+        const int keep = row && row->acts_from != &CLI_ACTS_NEVER;
+        for (int k = 0; k <= value_follows && i + k < argc; k++) {
+            const size_t len = strlen(argv[i + k]) + 1;
+            if (!keep)
+                continue;
+            if (o->trial_args_len + len > sizeof(o->trial_args)) {
+                snprintf(err, errlen, "the trial's arguments exceed %zu bytes", sizeof(o->trial_args));
+                return -1;
+            }
+            memcpy(o->trial_args + o->trial_args_len, argv[i + k], len);
+            o->trial_args_len += (uint32_t)len;
+            o->n_trial_args++;
+        }
+        i += value_follows;
+    }
+    return 0;
+}
+
 /* What the options imply beyond their own fields.  0, or -1 with a message. */
 static int finish(ctrl_options_t *o, char *err, size_t errlen)
 {
@@ -223,7 +296,7 @@ static int finish(ctrl_options_t *o, char *err, size_t errlen)
         if (hal_fault_parse(o->fault_args.items[i], &o->faults[i], err, errlen) != 0)
             return -1;
     o->n_faults = o->fault_args.n;
-    return 0;
+    return finish_checkpoints(o, err, errlen);
 }
 
 int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv)
@@ -236,7 +309,7 @@ int ctrl_options_parse(ctrl_options_t *o, int argc, char **argv)
         usage(o);
         return 1;
     }
-    if (rc < 0 || finish(o, err, sizeof(err)) != 0) {
+    if (rc < 0 || finish(o, err, sizeof(err)) != 0 || keep_trial_args(o, argc, argv, err, sizeof(err)) != 0) {
         fprintf(stderr, "hyq_ctrl: %s\n", err);
         return 2;
     }

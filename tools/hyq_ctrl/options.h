@@ -17,7 +17,9 @@
 #include "latency_trace.h"
 #include "world.h"
 
-#define CTRL_MAX_OPTIONS 64 /* rows of the table (a static assertion says when it is full) */
+#define CTRL_MAX_OPTIONS 72 /* rows of the table (a static assertion says when it is full) */
+#define CTRL_MAX_CHECKPOINTS 16   /* --checkpoint-at times */
+#define CTRL_TRIAL_ARGS_BYTES 4096 /* the trial's own arguments, NUL-separated (in a checkpoint) */
 /* The group of the realism factors' rows in the echo (docs/realism.md). */
 #define CTRL_GROUP_REALISM "realism"
 
@@ -40,6 +42,14 @@ typedef struct {
     latency_trace_t trace;             /* read by ctrl_options_parse (rows 0 without the option) */
     cli_list_t fault_args;
     double duration_s;                 /* the trial's length */
+    /* checkpoints (docs/checkpoints.md, "The program") */
+    const char *checkpoint_at, *checkpoint_dir, *resume_path;
+    uint64_t checkpoint_ticks[CTRL_MAX_CHECKPOINTS]; /* ascending */
+    int n_checkpoints;
+    /* the arguments that decide the trial (the program's own left out), as
+     * given, NUL-separated: what a checkpoint carries to be resumed with */
+    char trial_args[CTRL_TRIAL_ARGS_BYTES];
+    uint32_t trial_args_len, n_trial_args;
     char urdf[PATH_MAX + 64];          /* default model: next to the executable */
     cli_option_t table[CTRL_MAX_OPTIONS]; /* points into this struct: keep it in place */
     size_t n_table;

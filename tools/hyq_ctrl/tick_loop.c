@@ -11,24 +11,26 @@
 #include "program.h"
 #include "progress.h"
 #include "tick_record.h"
+#include "trial_checkpoint.h"
 #include "trial_summary.h"
 
 /* Where the metrics measure: the test phase of a trial, and its part from
  * 1 s after the disturbance on (lost_gait, docs/experiment.md); the reference
  * trot after its start-up ramp. */
-static void start_metrics(trial_t *t, uint64_t total_ticks)
+void trial_start_metrics(const trial_t *t, trial_metrics_t *m)
 {
     const hyq_ctrl_config_t *c = &t->opt->cfg;
+    const uint64_t total_ticks = trial_total_ticks(t->opt);
     const double t_test0 = (c->schedule.train_ticks + c->schedule.closing_ticks) * HYQ_TICK_S;
     const double t_end = total_ticks * HYQ_TICK_S;
     const double t_after = (c->delay_start_tick + c->delay_len_ticks) * HYQ_TICK_S + LOST_GAIT_SETTLE_S;
     if (c->mode == CTRL_MODE_TRIAL)
-        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, t_test0, t_end, fmax(t_after, t_test0),
+        metrics_init(m, HYQ_TICK_S, (double)c->trot.freq_hz, t_test0, t_end, fmax(t_after, t_test0),
                      t_test0, t_end);
     else
-        metrics_init(&t->metrics, HYQ_TICK_S, (double)c->trot.freq_hz, c->trot.ramp_s + 1.0, t_end, t_end, 0.0,
+        metrics_init(m, HYQ_TICK_S, (double)c->trot.freq_hz, c->trot.ramp_s + 1.0, t_end, t_end, 0.0,
                      0.0);
-    metrics_set_height_ref(&t->metrics, (double)c->trunk.z_des);
+    metrics_set_height_ref(m, (double)c->trunk.z_des);
 }
 
 /* One control tick.  0 to go on, 1 after a fall, -errno from the HAL. */
@@ -104,13 +106,24 @@ static void show_progress(progress_t *p, const trial_t *t, uint64_t tick, uint64
 void trial_run(trial_t *t)
 {
     const uint64_t total_ticks = trial_total_ticks(t->opt);
-    start_metrics(t, total_ticks);
+    if (!t->resumed)
+        trial_start_metrics(t, &t->metrics);
     progress_t prog;
     progress_init(&prog, t->opt->quiet);
     pacer_start(&t->pacer, HYQ_TICK_S);
     const double cpu0 = process_cpu_seconds();
-    uint64_t tick = 0;
+    uint64_t tick = t->start_tick;
+    const ctrl_options_t *o = t->opt;
+    while (t->next_checkpoint < o->n_checkpoints && o->checkpoint_ticks[t->next_checkpoint] <= tick)
+        t->next_checkpoint++;   /* a resumed trial: those are behind it */
     for (; tick < total_ticks && !program_stop_signal(); tick++) {
+        if (t->next_checkpoint < o->n_checkpoints && o->checkpoint_ticks[t->next_checkpoint] == tick) {
+            if (trial_checkpoint_write(t, tick) != 0) {
+                t->checkpoint_failed = 1;
+                break;
+            }
+            t->next_checkpoint++;
+        }
         const int rc = tick_once(t, tick);
         if (rc < 0) {
             t->hal_error = rc;

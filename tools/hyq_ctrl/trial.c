@@ -14,8 +14,9 @@
 #include "hyq_timing.h"
 #include "json_out.h"
 #include "program.h"
+#include "trial_checkpoint.h"
 
-static int mkdir_p(const char *path)
+int trial_mkdir_p(const char *path)
 {
     char tmp[PATH_MAX];
     snprintf(tmp, sizeof(tmp), "%s", path);
@@ -112,7 +113,7 @@ static int open_rerun(trial_t *t, const char *addr)
 static int open_outputs(trial_t *t, const ctrl_options_t *o)
 {
     char err[512], path[PATH_MAX + 32];
-    if (mkdir_p(o->out_dir) != 0) {
+    if (trial_mkdir_p(o->out_dir) != 0) {
         snprintf(err, sizeof(err), "cannot create %s: %s", o->out_dir, strerror(errno));
         return bad("--out", err);
     }
@@ -135,6 +136,7 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
     json_string(&j, "trunk_pose", hal_ground_truth(&t->hal, gt_pos, gt_rpy) == 0 ? "ground_truth" : "estimate");
     json_end_object(&j);
     trial_log_json(t->log, "HYQ_TRIAL", 0, t->json);
+    t->log_start = trial_log_position(t->log);
     if (o->lcm_url) {
         if (!(t->tele = lcm_telemetry_open(o->lcm_url, err, sizeof(err))))
             return bad("--lcm-url", err);
@@ -149,16 +151,17 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
     return 0;
 }
 
-int trial_open(trial_t *t, const ctrl_options_t *o)
+int trial_open(trial_t *t, const ctrl_options_t *o, const trial_resume_t *resume)
 {
     memset(t, 0, sizeof(*t));
     t->opt = o;
-    const int rc = hyq_ctrl_init(&t->ctrl, &o->cfg);
+    /* resumed: the controller of the checkpoint's configuration, restored below */
+    const int rc = hyq_ctrl_init(&t->ctrl, resume ? trial_resume_config(resume) : &o->cfg);
     if (rc != 0)
         return bad("inconsistent controller configuration", strerror(-rc));
     if (open_hal(t, o) != 0)
         return 2;
-    if (open_outputs(t, o) != 0) {
+    if (open_outputs(t, o) != 0 || (resume && trial_resume_state(t, resume) != 0)) {
         trial_close(t);
         return 2;
     }

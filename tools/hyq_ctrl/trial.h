@@ -45,16 +45,29 @@ typedef struct {
     double cpu_s;                     /* the process's CPU time in the loop (user + system) */
     uint64_t overruns;                /* steps longer than a whole tick */
     pacer_t pacer;                    /* --realtime */
+    /* checkpoints (trial_checkpoint.c) */
+    uint64_t start_tick;              /* 0, or the tick a --resume goes on from */
+    int resumed;                      /* the state (metrics too) came from a checkpoint */
+    int next_checkpoint;              /* the next of opt->checkpoint_ticks to write */
+    int checkpoint_failed;            /* one could not be written: the trial stopped there */
+    trial_log_pos_t log_start;        /* the log just after its options record */
     char json[16384];                 /* the options record, then the summary */
 } trial_t;
 
-/* 0, or 2 (bad input or an output that cannot be written: one line on stderr). */
 /* The ticks of the trial --duration asks for (the loop runs them unless it stops early). */
 uint64_t trial_total_ticks(const ctrl_options_t *o);
-int  trial_open(trial_t *t, const ctrl_options_t *o);
+typedef struct trial_resume trial_resume_t; /* trial_checkpoint.h */
+
+/* 0, or 2 (bad input or an output that cannot be written: one line on
+ * stderr).  resume: NULL, or the checkpoint --resume read. */
+int  trial_open(trial_t *t, const ctrl_options_t *o, const trial_resume_t *resume);
 void trial_run(trial_t *t);
 /* The exit status: 0, or 1 (the HAL failed, summary.json not written). */
 int  trial_report(trial_t *t);
 void trial_close(trial_t *t);
+/* The metrics' windows of the trial's options (tick_loop.c). */
+void trial_start_metrics(const trial_t *t, trial_metrics_t *m);
+/* mkdir -p: 0 or -1 (errno) (trial.c). */
+int  trial_mkdir_p(const char *path);
 
 #endif

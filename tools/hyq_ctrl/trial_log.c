@@ -4,8 +4,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <lcm/eventlog.h>
+#include <openssl/evp.h>
 #include "hyq_trial_t.h"
 
 struct trial_log {
@@ -78,4 +80,71 @@ void trial_log_close(trial_log_t *l)
         return;
     lcm_eventlog_destroy(l->log);
     free(l);
+}
+
+trial_log_pos_t trial_log_position(trial_log_t *l)
+{
+    fflush(l->log->f);
+    const long at = ftell(l->log->f);
+    return (trial_log_pos_t){ .bytes = at < 0 ? 0u : (uint64_t)at, .events = l->events };
+}
+
+/* Bytes [from, to) of path through the digest, and into out when it is not NULL. */
+static int copy_range(const char *path, uint64_t from, uint64_t to, FILE *out, uint8_t digest[32], char *err,
+                      size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "cannot read the trial log %s: %s", path, strerror(errno));
+        return -1;
+    }
+    EVP_MD_CTX *md = EVP_MD_CTX_new();
+    int rc = md && EVP_DigestInit_ex(md, EVP_sha256(), NULL) == 1 && fseek(f, (long)from, SEEK_SET) == 0 ? 0 : -1;
+    static uint8_t buf[1 << 16];
+    for (uint64_t left = to - from; rc == 0 && left > 0;) {
+        const size_t want = left < sizeof(buf) ? (size_t)left : sizeof(buf);
+        const size_t got = fread(buf, 1, want, f);
+        if (got == 0) {
+            rc = -1;
+            break;
+        }
+        EVP_DigestUpdate(md, buf, got);
+        if (out && fwrite(buf, 1, got, out) != got)
+            rc = -1;
+        left -= got;
+    }
+    unsigned n = 0;
+    if (rc == 0)
+        EVP_DigestFinal_ex(md, digest, &n);
+    else
+        snprintf(err, errlen, "the trial log %s is shorter than its %llu bytes (or cannot be copied)", path,
+                 (unsigned long long)to);
+    EVP_MD_CTX_free(md);
+    fclose(f);
+    return rc;
+}
+
+int trial_log_digest(const char *path, uint64_t from, uint64_t to, uint8_t digest[32], char *err, size_t errlen)
+{
+    return copy_range(path, from, to, NULL, digest, err, errlen);
+}
+
+int trial_log_continue(trial_log_t *l, const char *path, uint64_t from, uint64_t to, int64_t events,
+                       const uint8_t digest[32], char *err, size_t errlen)
+{
+    uint8_t got[32];
+    fflush(l->log->f);
+    const long start = ftell(l->log->f);
+    if (copy_range(path, from, to, l->log->f, got, err, errlen) != 0)
+        return -1;
+    if (memcmp(got, digest, sizeof(got)) != 0) {
+        snprintf(err, errlen, "the trial log %s changed since the checkpoint (its SHA-256 differs)", path);
+        fflush(l->log->f);
+        if (start >= 0 && ftruncate(fileno(l->log->f), start) == 0)
+            fseek(l->log->f, start, SEEK_SET);
+        return -1;
+    }
+    fflush(l->log->f);
+    l->events = l->log->eventcount = events;   /* lcm numbers the events itself */
+    return 0;
 }

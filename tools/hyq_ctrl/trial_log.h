@@ -21,4 +21,19 @@ int  trial_log_json(trial_log_t *l, const char *channel, int64_t sim_us, const c
 int  trial_log_tick(trial_log_t *l, int64_t sim_us, const hyq_tick_t *rec);
 void trial_log_close(trial_log_t *l);
 
+/* Where a checkpoint finds the log (docs/checkpoints.md, "The program"):
+ * the bytes written so far (flushed) and the events. */
+typedef struct {
+    uint64_t bytes;
+    int64_t events;
+} trial_log_pos_t;
+trial_log_pos_t trial_log_position(trial_log_t *l);
+/* SHA-256 of the bytes [from, to) of the log file at path: 0, or -1 with a message. */
+int trial_log_digest(const char *path, uint64_t from, uint64_t to, uint8_t digest[32], char *err, size_t errlen);
+/* Continues l with the events of another log: its bytes [from, to) (whose
+ * SHA-256 must be `digest`), the event count then `events`.  0, or -1 with
+ * a message. */
+int trial_log_continue(trial_log_t *l, const char *path, uint64_t from, uint64_t to, int64_t events,
+                       const uint8_t digest[32], char *err, size_t errlen);
+
 #endif

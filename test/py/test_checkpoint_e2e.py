@@ -1,0 +1,138 @@
+"""hyq_ctrl's checkpoints end to end (issue 26 item 1, docs/checkpoints.md "The program"): a trial
+resumed from a checkpoint equals the uninterrupted trial with the same options bit for bit
+(every event of the log and every summary number but the wall-clock ones), for both arms, with
+and without the realism factors, over --hal=ode and --hal=vbus; the options that would change the
+prefix, and mismatched, truncated or foreign checkpoints, are refused with one line and exit 2."""
+import hashlib
+import json
+import subprocess
+from pathlib import Path
+
+import lcm
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+CTRL = REPO / "hyq_ctrl"
+# a short trial: training, closing, testing, the delay disturbance from 8 s to 9 s
+SHORT = ["--train=4", "--closing=2", "--test=4", "--delay-at=8", "--delay-for=1", "--seed=3"]
+# what a summary reports of the wall clock (never the same twice)
+TIMING = {"wall_s", "realtime_factor", "cpu_s", "realtime_factor_cpu", "time_shares", "tick_time_mean_us",
+          "tick_time_max_us", "deadline_overruns"}
+REALISM = ["--latency=4", "--latency-jitter=1", "--grf-source=torques", "--torque-noise=1", "--trunk-state=estimate"]
+CKPT_OFF_BUILD_ID, CKPT_BUILD_ID_LEN, CKPT_HEADER_LEN, CKPT_OFF_LENGTH = 16, 80, 136, 128
+
+
+def run(*args):
+    if not CTRL.exists():
+        pytest.fail("%s is missing: run `make sim` first" % CTRL)
+    return subprocess.run([str(CTRL), *args], capture_output=True, text=True, timeout=600)
+
+
+def trial(out, *args):
+    p = run("--out=%s" % out, "--no-plots", "--quiet", *args)
+    assert p.returncode == 0, p.stderr
+    return out
+
+
+def record(out):
+    """Every log event (number, time, channel, bytes) but the summary's, and the summary without
+    its wall-clock figures; the summary event is the summary.json it carries."""
+    events = [(e.eventnum, e.timestamp, e.channel, e.data) for e in lcm.EventLog(str(out / "trial.lcmlog"), "r")
+              if e.channel != "HYQ_SUMMARY"]
+    s = json.loads((out / "summary.json").read_text())
+    return events, {k: v for k, v in s.items() if k not in TIMING}
+
+
+CASES = {
+    "pse-ode": ["--hal=ode"],
+    "rse-ode-realism": ["--hal=ode", "--stance=rse", *REALISM],
+    "pse-ode-realism": ["--hal=ode", *REALISM],
+    "rse-vbus": ["--hal=vbus", "--stance=rse"],
+    "pse-vbus-latency": ["--hal=vbus", "--latency=4", "--latency-jitter=1"],
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_resumed_trial_equals_the_whole_one(tmp_path, case):
+    opts = [*SHORT, *CASES[case]]
+    whole = trial(tmp_path / "whole", *opts, "--delay-ticks=5")
+    prefix = trial(tmp_path / "prefix", *opts, "--delay-ticks=0", "--checkpoint-at=3,7",
+                   "--checkpoint-dir=%s" % (tmp_path / "ck"))
+    assert sorted(p.name for p in (tmp_path / "ck").iterdir()) == ["t3.000.ckpt", "t7.000.ckpt"]
+    # the disturbance acts from 8 s: a checkpoint at 7 s forks to another delay
+    fork = trial(tmp_path / "fork", "--resume=%s" % (tmp_path / "ck/t7.000.ckpt"), "--delay-ticks=5")
+    assert record(fork) == record(whole)
+    # and one at 3 s (training) continues the very trial that wrote it
+    again = trial(tmp_path / "again", "--resume=%s" % (tmp_path / "ck/t3.000.ckpt"))
+    assert record(again) == record(prefix)
+    assert record(prefix) != record(whole)   # the fork did change what it had to
+
+
+def test_a_resumed_trial_checkpoints_again(tmp_path):
+    trial(tmp_path / "a", *SHORT, "--checkpoint-at=2")
+    b = trial(tmp_path / "b", "--resume=%s" % (tmp_path / "a/t2.000.ckpt"), "--checkpoint-at=2,6")
+    assert not (b / "t2.000.ckpt").exists()   # behind it
+    c = trial(tmp_path / "c", "--resume=%s" % (b / "t6.000.ckpt"))
+    assert record(c) == record(tmp_path / "a")
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    d = tmp_path_factory.mktemp("ck")
+    trial(d / "src", *SHORT, "--duration=4", "--checkpoint-at=3")
+    return d / "src/t3.000.ckpt"
+
+
+def refused(tmp_path, *args):
+    p = run("--out=%s" % (tmp_path / "x"), "--quiet", *args)
+    assert p.returncode == 2, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert not (tmp_path / "x" / "summary.json").exists()
+    return p.stderr
+
+
+def reseal(buf):
+    """The first section's SHA-256 trailer recomputed (so that only what was altered is seen)."""
+    n = int.from_bytes(buf[CKPT_OFF_LENGTH:CKPT_OFF_LENGTH + 8], "little")
+    buf[CKPT_HEADER_LEN + n:CKPT_HEADER_LEN + n + 32] = hashlib.sha256(bytes(buf[:CKPT_HEADER_LEN + n])).digest()
+    return buf
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--latency=3"], "--latency differs from the checkpoint's and acts from the start"),
+    (["--stance=rse"], "--stance differs"),
+    (["--hal=vbus"], "--hal differs"),
+    (["--delay-at=2"], "--delay-at differs from the checkpoint's and acts from 2.000 s, before the checkpoint's 3.000 s"),
+    (["--delay-at=2.5", "--delay-ticks=4"], "acts from 2.500 s"),
+])
+def test_options_that_would_change_the_prefix_are_refused(tmp_path, checkpoint, args, says):
+    assert says in refused(tmp_path, "--resume=%s" % checkpoint, *args)
+
+
+def test_its_own_trial_directory_is_refused(tmp_path, checkpoint):
+    p = run("--resume=%s" % checkpoint, "--out=%s" % checkpoint.parent, "--quiet")
+    assert p.returncode == 2 and "its own --out" in p.stderr
+
+
+def test_faults_are_refused(tmp_path):
+    assert "--fault cannot be checkpointed" in refused(tmp_path, *SHORT, "--checkpoint-at=1",
+                                                       "--fault=drop:0.1")
+
+
+@pytest.mark.parametrize("alter, says", [
+    (lambda b: b[:1000], "truncated"),
+    (lambda b: b[:len(b) - 10], "truncated"),
+    (lambda b: b + b"x", "after the end"),
+    (lambda b: b"{\"not\": \"a checkpoint\"}" + b, "not a HyQ checkpoint"),
+    (lambda b: reseal(b[:CKPT_OFF_BUILD_ID] + b"another build".ljust(CKPT_BUILD_ID_LEN, b"\0")
+                      + b[CKPT_OFF_BUILD_ID + CKPT_BUILD_ID_LEN:]), "of build 'another build'"),
+    (lambda b: b[:200] + bytes([b[200] ^ 1]) + b[201:], "damaged"),
+])
+def test_bad_checkpoints_are_refused(tmp_path, checkpoint, alter, says):
+    bad = tmp_path / "bad.ckpt"
+    bad.write_bytes(bytes(alter(bytearray(checkpoint.read_bytes()))))
+    assert says in refused(tmp_path, "--resume=%s" % bad)
+
+
+def test_a_missing_checkpoint_is_refused(tmp_path):
+    assert "No such file" in refused(tmp_path, "--resume=%s" % (tmp_path / "none.ckpt"))
