@@ -11,6 +11,8 @@ from pathlib import Path
 import lcm
 import pytest
 
+from hyqtools.lib.firmware_params import TICK_HZ
+
 REPO = Path(__file__).resolve().parents[2]
 CTRL = REPO / "hyq_ctrl"
 # a short trial: training, closing, testing, the delay disturbance from 8 s to 9 s
@@ -136,3 +138,12 @@ def test_bad_checkpoints_are_refused(tmp_path, checkpoint, alter, says):
 
 def test_a_missing_checkpoint_is_refused(tmp_path):
     assert "No such file" in refused(tmp_path, "--resume=%s" % (tmp_path / "none.ckpt"))
+
+
+def test_a_prefix_stops_at_its_checkpoint_and_forks(tmp_path):
+    """--checkpoint-stop: the trial ends at its checkpoint (what a campaign runs once per group)."""
+    p = trial(tmp_path / "p", *SHORT, "--checkpoint-at=8", "--checkpoint-stop")
+    assert json.loads((p / "summary.json").read_text())["ticks"] == 8 * TICK_HZ
+    whole = trial(tmp_path / "whole", *SHORT, "--delay-ticks=7")
+    fork = trial(tmp_path / "fork", "--resume=%s" % (p / "t8.000.ckpt"), "--delay-ticks=7")
+    assert record(fork) == record(whole)

@@ -156,6 +156,9 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
           .default_text = "none", .acts_from = &CLI_ACTS_NEVER },
         { .name = "checkpoint-dir", .kind = CLI_STRING, .field = CLI_STR(&o->checkpoint_dir),
           .help = "where --checkpoint-at writes", .default_text = "--out", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "checkpoint-stop", .kind = CLI_FLAG, .field = CLI_INT(&o->checkpoint_stop),
+          .help = "end the trial at its last --checkpoint-at (a prefix to --resume from)",
+          .acts_from = &CLI_ACTS_NEVER },
         { .name = "resume", .kind = CLI_STRING, .field = CLI_STR(&o->resume_path),
           .help = "continue the trial of checkpoint FILE; the options given change only what acts after its time",
           .default_text = "off", .acts_from = &CLI_ACTS_NEVER },
@@ -215,8 +218,8 @@ static int finish_checkpoints(ctrl_options_t *o, char *err, size_t errlen)
                  "--checkpoint-at and --resume");
         return -1;
     }
-    if (o->checkpoint_dir && !o->checkpoint_at) {
-        snprintf(err, errlen, "--checkpoint-dir needs --checkpoint-at");
+    if ((o->checkpoint_dir || o->checkpoint_stop) && !o->checkpoint_at) {
+        snprintf(err, errlen, "--checkpoint-dir and --checkpoint-stop need --checkpoint-at");
         return -1;
     }
     o->n_checkpoints = 0;

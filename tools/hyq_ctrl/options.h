@@ -44,6 +44,7 @@ typedef struct {
     double duration_s;                 /* the trial's length */
     /* checkpoints (docs/checkpoints.md, "The program") */
     const char *checkpoint_at, *checkpoint_dir, *resume_path;
+    int checkpoint_stop;               /* end the trial at its last checkpoint (a prefix to fork from) */
     uint64_t checkpoint_ticks[CTRL_MAX_CHECKPOINTS]; /* ascending */
     int n_checkpoints;
     /* the arguments that decide the trial (the program's own left out), as

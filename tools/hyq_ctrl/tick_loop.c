@@ -122,7 +122,8 @@ void trial_run(trial_t *t)
                 t->checkpoint_failed = 1;
                 break;
             }
-            t->next_checkpoint++;
+            if (++t->next_checkpoint == o->n_checkpoints && o->checkpoint_stop)
+                break;   /* a prefix: the rest is for its forks */
         }
         const int rc = tick_once(t, tick);
         if (rc < 0) {
