@@ -3,7 +3,8 @@
 
   python -m hyqtools.campaign --stance=pse,rse --seeds=1-6 [--speeds=0,0.25] [--delays=K,...]
               --out=DIR [--jobs=N] [--ctrl=PATH] [--timeout=S] [--plots]
-              [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [--condition=NAME] [-- CTRL-OPTIONS]
+              [--executor=local|dask --scheduler=tcp://HOST:PORT] [--sweep] [--condition=NAME] [--fork]
+              [-- CTRL-OPTIONS]
 
 Each trial runs
   CTRL --hal=ode --stance=S --seed=N --speed=V --delay-ticks=K \\
@@ -18,6 +19,10 @@ the trials costs time: neither scipy nor matplotlib is imported.  --sweep is the
 robustness study: >= 20 seeds per arm over >= 2 delays
 (defaults --seeds=1-20 --delays=0,5,10,15,20,25 when those are not given).
 With the dask executor the workers must see the same file system (CTRL and DIR).
+--fork: the trials of one arm, seed and speed that differ only in the delay run their common
+prefix once, up to the disturbance's start, and continue from its checkpoint (hyqtools.campaigns.
+forks; the same results, bit for bit).  A trial or prefix that ended well is not run again when
+the campaign is run again over the same DIR with the same program (a killed campaign resumes).
 
 Exit status: 0 campaign ran (whatever the trials did), 2 bad option, 130 interrupted.
 """
@@ -28,7 +33,7 @@ import sys
 import time
 from pathlib import Path
 
-from hyqtools.campaigns import plots, runner, summary
+from hyqtools.campaigns import forks, plots, runner, summary
 from hyqtools.campaigns.grid import (UsageError, expand_grid, parse_float_list, parse_int_list, parse_stances,
                                      split_ctrl_options, trial_command)
 from hyqtools.lib import cli
@@ -62,6 +67,8 @@ def build_parser():
     ap.add_argument("--criterion", choices=CRITERIA, default=DEFAULT_CRITERION,
                     help="how a trial fails (docs/experiment.md): prereg1 = fell or lost_gait; operator = "
                          "pre-registration 2's modes (default %s)" % DEFAULT_CRITERION)
+    ap.add_argument("--fork", action="store_true",
+                    help="run each shared prefix (arm, seed, speed; the delays differ) once and fork the trials")
     ap.add_argument("--condition", default="", metavar="NAME",
                     help="label of this campaign's condition, recorded in results.csv (CTRL-OPTIONS after -- set it)")
     return ap
@@ -107,17 +114,36 @@ def parse_args(argv):
     return args
 
 
-def run(args, specs, jobs_list):
+def execute(args, jobs_list, bar):
+    if args.executor == "dask":
+        return runner.run_dask(jobs_list, args.scheduler, args.timeout, bar)
+    return runner.run_local(jobs_list, args.jobs, args.timeout, bar)
+
+
+def run_forked(args, specs, out, stamp, bar):
+    """The prefixes (with the trials that share none), then the forks; a fork whose prefix failed
+    runs whole.  Every trial's row, in the order of specs."""
+    prefixes, first, fork_jobs = forks.plan(specs, args.ctrl, args.extra, out, stamp)
+    rows = execute(args, prefixes + first, bar)
+    ok = [r["status"] == "ok" for r in rows[:len(prefixes)]]
+    second = [(s, c) if ok[p] else (s, trial_command(args.ctrl, s, args.extra)) for s, c, p in fork_jobs]
+    by_dir = {r["dir"]: r for r in rows[len(prefixes):] + execute(args, second, bar)}
+    args.fork_stats = {"prefixes": len(prefixes), "prefixes_failed": ok.count(False), "forks": len(fork_jobs),
+                       "fork_at_s": forks.fork_time(args.extra)}
+    return [by_dir[s["dir"]] for s in specs]
+
+
+def run(args, specs, jobs_list, out):
     """Every trial's row (those an interrupt left unrun recorded as not_run), and whether it was."""
     from hyqtools.lib.progress import Progress
-    bar = Progress(len(specs), "trials")
+    stamp = forks.program_sha(args.ctrl)
+    n_prefixes = len(forks.plan(specs, args.ctrl, args.extra, out, stamp)[0]) if args.fork else 0
+    bar = Progress(len(specs) + n_prefixes, "runs" if n_prefixes else "trials")
     try:
         with bar:
-            if args.executor == "dask":
-                rows = runner.run_dask(jobs_list, args.scheduler, args.timeout, bar)
-            else:
-                rows = runner.run_local(jobs_list, args.jobs, args.timeout, bar)
-        return rows, False
+            if args.fork:
+                return run_forked(args, specs, out, stamp, bar), False
+            return execute(args, [(dict(s, stamp=stamp), c) for s, c in jobs_list], bar), False
     except KeyboardInterrupt:
         return [runner.not_run(s, args.condition) for s in specs], True
 
@@ -141,7 +167,7 @@ def write_outputs(out, args, rows, wall, started, interrupted, example):
     camp = dict(run_stats, started_unix=started, executor=args.executor,
                 jobs=args.jobs if args.executor == "local" else None, scheduler=args.scheduler, ctrl=args.ctrl,
                 extra_args=args.extra, grid=grid, status_counts=counts, sweep=args.sweep, interrupted=interrupted,
-                fisher=f, command_example=example)
+                fisher=f, command_example=example, forked=getattr(args, "fork_stats", None))
     (out / "campaign.json").write_text(json.dumps(camp, indent=1))
     return counts
 
@@ -164,7 +190,7 @@ def _main(argv=None):
     jobs_list = [(s, trial_command(args.ctrl, s, args.extra)) for s in specs]
     started, t0 = time.time(), time.monotonic()
     try:
-        rows, interrupted = run(args, specs, jobs_list)
+        rows, interrupted = run(args, specs, jobs_list, out)
     except UsageError as e:
         sys.stderr.write("campaign: error: %s\n" % e)
         return 2

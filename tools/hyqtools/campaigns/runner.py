@@ -23,14 +23,28 @@ SUMMARY_COLUMNS = {"fell": (None, "fell"), "fall_time_s": (None, "fall_time_s"),
 
 
 # ----------------------------------------------------------------- one trial (runs on a worker)
+DONE_FILE = "campaign_done.json"
+
+
 def run_trial(spec, cmd, timeout):
     """Run one trial program; never raises for trial failures. Returns a results row.
+    A run that ended well leaves DONE_FILE (its command, the program's SHA-256 spec["stamp"],
+    its row): run again with the same, it is not redone (a killed campaign resumes).
     Self-contained (imports inside) so dask can ship it to a worker."""
     import json as _json
     import os as _os
     import signal as _signal
     import subprocess as _sp
     import time as _time
+    done = _os.path.join(spec["dir"], DONE_FILE)
+    stamp = {"cmd": list(cmd), "program_sha256": spec.get("stamp")}
+    try:
+        with open(done) as f:
+            prev = _json.load(f)
+        if prev.get("stamp") == stamp:
+            return prev["row"]
+    except (OSError, ValueError, AttributeError, KeyError):
+        pass
     row = {"condition": spec.get("condition", ""), "stance": spec["stance"], "seed": spec["seed"],
            "speed": spec["speed"], "delay_ticks": spec["delay"], "status": "crashed", "returncode": None,
            "wall_s": None, "dir": spec["dir"], "error": "", "criterion": spec.get("criterion")}
@@ -73,6 +87,10 @@ def run_trial(spec, cmd, timeout):
             row["delay_ticks"] = dist.get("ticks")
         if row["returncode"] == 0:
             row["status"] = "interrupted" if summ.get("interrupted") else "ok"
+    if row["status"] == "ok":
+        with open(done + ".tmp", "w") as f:
+            _json.dump({"stamp": stamp, "row": row}, f)
+        _os.replace(done + ".tmp", done)
     return row
 
 
