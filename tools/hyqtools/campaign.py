@@ -19,6 +19,9 @@ the trials costs time: neither scipy nor matplotlib is imported.  --sweep is the
 robustness study: >= 20 seeds per arm over >= 2 delays
 (defaults --seeds=1-20 --delays=0,5,10,15,20,25 when those are not given).
 With the dask executor the workers must see the same file system (CTRL and DIR).
+--paired: the paired design (implies --fork): each arm and seed trains its network once and is
+tested under every delay; summary.md compares each delay with the first over the same networks
+(exact McNemar for failures, paired differences of NRMSE and frequency) beside the unpaired Fisher.
 --fork: the trials of one arm, seed and speed that differ only in the delay run their common
 prefix once, up to the disturbance's start, and continue from its checkpoint (hyqtools.campaigns.
 forks; the same results, bit for bit).  A trial or prefix that ended well is not run again when
@@ -33,7 +36,7 @@ import sys
 import time
 from pathlib import Path
 
-from hyqtools.campaigns import forks, plots, runner, summary
+from hyqtools.campaigns import forks, paired, plots, runner, summary
 from hyqtools.campaigns.grid import (UsageError, expand_grid, parse_float_list, parse_int_list, parse_stances,
                                      split_ctrl_options, trial_command)
 from hyqtools.lib import cli
@@ -69,6 +72,11 @@ def build_parser():
                          "pre-registration 2's modes (default %s)" % DEFAULT_CRITERION)
     ap.add_argument("--fork", action="store_true",
                     help="run each shared prefix (arm, seed, speed; the delays differ) once and fork the trials")
+    ap.add_argument("--paired", action="store_true",
+                    help="paired design: --fork, and each delay compared with the first over the same networks "
+                         "(McNemar, paired differences) in summary.md")
+    ap.add_argument("--drop-logs", action="store_true",
+                    help="delete each trial's trial.lcmlog once its row is read (large sweeps; summaries stay)")
     ap.add_argument("--condition", default="", metavar="NAME",
                     help="label of this campaign's condition, recorded in results.csv (CTRL-OPTIONS after -- set it)")
     return ap
@@ -87,6 +95,9 @@ def _grid_args(args):
         raise UsageError("--sweep needs at least %d seeds per arm (got %d)" % (SWEEP_MIN_SEEDS, len(args.seed_list)))
     if args.sweep and len(args.delay_list) < 2:
         raise UsageError("--sweep needs at least 2 delay values")
+    if args.paired and len([d for d in args.delay_list if d is not None]) < 2:
+        raise UsageError("--paired needs at least 2 --delays (the levels each network is tested under)")
+    args.fork = args.fork or args.paired
 
 
 def _run_args(args):
@@ -156,7 +167,7 @@ def write_outputs(out, args, rows, wall, started, interrupted, example):
     run_stats = {"wall_s": round(wall, 3), "trials": len(rows),
                  "trials_per_min": round(len(rows) / wall * 60.0, 3) if wall > 0 else None}
     grid = {"stances": args.stances, "seeds": args.seed_list, "speeds": args.speed_list, "delays": args.delay_list,
-            "condition": args.condition, "criterion": args.criterion}
+            "condition": args.condition, "criterion": args.criterion, "paired": args.paired}
     summary.write_results_csv(out / "results.csv", rows)
     f = summary.write_summary_md(out / "summary.md", rows, grid, run_stats)
     if (args.plots or args.sweep) and not args.no_plots and not interrupted:
@@ -167,7 +178,8 @@ def write_outputs(out, args, rows, wall, started, interrupted, example):
     camp = dict(run_stats, started_unix=started, executor=args.executor,
                 jobs=args.jobs if args.executor == "local" else None, scheduler=args.scheduler, ctrl=args.ctrl,
                 extra_args=args.extra, grid=grid, status_counts=counts, sweep=args.sweep, interrupted=interrupted,
-                fisher=f, command_example=example, forked=getattr(args, "fork_stats", None))
+                fisher=f, command_example=example, forked=getattr(args, "fork_stats", None),
+                paired=paired.compare(rows, args.delay_list) if args.paired and not interrupted else None)
     (out / "campaign.json").write_text(json.dumps(camp, indent=1))
     return counts
 
@@ -187,6 +199,7 @@ def _main(argv=None):
     specs = expand_grid(args.stances, args.seed_list, args.speed_list, args.delay_list, out, args.condition)
     for s in specs:
         s["criterion"] = args.criterion
+        s["drop_log"] = args.drop_logs
     jobs_list = [(s, trial_command(args.ctrl, s, args.extra)) for s in specs]
     started, t0 = time.time(), time.monotonic()
     try:

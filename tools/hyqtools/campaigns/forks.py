@@ -65,7 +65,7 @@ def plan(specs, ctrl, extra, out, stamp):
         m = members[0]
         pdir = Path(out).resolve() / PREFIX_DIR / ("%s-s%d-v%g%s" % (m["stance"], m["seed"], m["speed"],
                                                                        "-" + m["condition"] if m["condition"] else ""))
-        pspec = dict(m, dir=str(pdir), stamp=stamp, prefix=True)
+        pspec = dict(m, dir=str(pdir), stamp=stamp, drop_log=False)   # its forks read its log
         pcmd = trial_command(ctrl, pspec, extra) + ["--checkpoint-at=%g" % t, "--checkpoint-stop"]
         ckpt = pdir / checkpoint_name(t)
         for s in members:

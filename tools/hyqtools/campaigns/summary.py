@@ -4,6 +4,7 @@ import csv
 from pathlib import Path
 
 from hyqtools.campaigns.grid import STANCES
+from hyqtools.campaigns import paired
 from hyqtools.lib import firmware_params, stats
 from hyqtools.lib import outcome as outcome_mod
 from hyqtools.lib.outcome import DEFAULT_CRITERION, LABELS, OPERATOR, modes_of, outcome, tally
@@ -135,6 +136,11 @@ def write_summary_md(path, rows, grid, run_stats):
         L += ["", "## Per speed", ""] + arm_table(by_arm, ("speed [m/s]", lambda r: r["speed"]))
     if len(grid["delays"]) > 1:
         L += ["", "## Per delay", ""] + arm_table(by_arm, ("delay [ticks]", lambda r: r["delay_ticks"]))
+    if grid.get("paired"):
+        L += ["", "## Paired: each seed's network under every delay", "",
+              "Each arm and seed trained its network once (the trials fork from one prefix) and was tested under "
+              "every delay: each delay against %s ticks over the same networks (hyqtools.campaigns.paired)."
+              % grid["delays"][0], ""] + paired.table(paired.compare(rows, grid["delays"]))
     L += _trial_list("Trials that failed", [r for r in rows if outcome(r).failed], lambda r: outcome(r).label)
     L += _trial_list("Trials that did not complete", [r for r in rows if not outcome(r).completed],
                      lambda r: "%s: %s" % (r["status"], r.get("error") or ""))
