@@ -12,6 +12,8 @@ BENCH_SHOW := python3 test/bench/bench_host.py stamp
 ##   make bench-ctrl-icount  instructions per tick kind on the host (callgrind)
 ##   make bench-trial   a 180 s target trot, a full trial (time shares), the 12-trial campaign,
 ##                      the campaign on Dask with 1 and 2 workers                 ~1.5 min
+##   make bench-sweep   a 1,000-trial delay sweep forked from shared prefixes: trials/h on the
+##                      local pool and on Dask (2 workers)                     ~4 min idle
 ##   make bench-sim     the simulator alone (180 s of standing)                ~15 s
 ##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
 ##   make bench-can     what the bus costs per trial, the bus-load budget      ~30 s
@@ -95,6 +97,21 @@ bench-trial: hyq_ctrl $(VENV)/.ok
 	@rm -f $(BUILD)/bench/dask.json.tmp
 	@$(BENCH_SHOW) $(BUILD)/bench/trial.json
 BENCH_TARGETS := bench-ctrl bench-ctrl-icount bench-trial
+
+# ---- a 1,000-trial dose-response sweep forked from shared prefixes (the delay's length at 50
+# levels, both arms, 10 seeds), on the local pool and on Dask (LocalCluster, 2 workers):
+# trials per hour counted as full 180 s trials (test/bench/bench_sweep.py).  SWEEP_SEEDS and
+# SWEEP_DELAYS make it smaller (say so beside the figure).
+SWEEP_SEEDS ?= 1-10
+SWEEP_DELAYS ?= 0-49
+.PHONY: bench-sweep
+bench-sweep: hyq_ctrl $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench
+	$(PY) test/bench/bench_sweep.py $(BUILD)/bench/sweep $(SWEEP_SEEDS) $(SWEEP_DELAYS) > $(BUILD)/bench/sweep.json.tmp
+	@mv $(BUILD)/bench/sweep.json.tmp $(BUILD)/bench/sweep.json
+	@rm -rf $(BUILD)/bench/sweep
+	@$(BENCH_SHOW) $(BUILD)/bench/sweep.json
+BENCH_TARGETS += bench-sweep
 
 # ---- the simulator alone: 180 s of PD standing
 $(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a
