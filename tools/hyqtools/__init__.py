@@ -33,5 +33,5 @@ Libraries, under the applications:
   lib        paths, firmware_params, lcm_schema, trial_log, metrics, model, outcome (the one
              definition of a trial's outcome), stats, progress, cli (the one answer to bad input)
   can        dbc, e2e, auth, session, wire, budget, inspector, capture, report
-  campaigns  grid, runner, summary, plots
+  campaigns  grid, runner, forks, paired, summary, plots
 """

@@ -22,28 +22,31 @@ def _diffs(pairs, key):
     return stats.bootstrap_ci(d, stat=lambda v, axis=None: v.mean(axis=axis)) + (len(d),)
 
 
+def _pairs(rows, arm, level, ref_level):
+    """(level's row, reference's row) of each seed and speed where both completed."""
+    here = _by_seed([r for r in rows if r["stance"] == arm and r["delay_ticks"] == level])
+    ref = _by_seed([r for r in rows if r["stance"] == arm and r["delay_ticks"] == ref_level])
+    return [(here[k], ref[k]) for k in sorted(here)
+            if k in ref and outcome(here[k]).completed and outcome(ref[k]).completed]
+
+
+def _level(arm, level, ref_level, pairs):
+    fails = [(outcome(a).failed, outcome(b).failed) for a, b in pairs]
+    b = sum(1 for x, y in fails if x and not y)   # fails only at the level
+    c = sum(1 for x, y in fails if y and not x)   # fails only at the reference
+    f_here, f_ref, n = sum(x for x, _ in fails), sum(y for _, y in fails), len(pairs)
+    fisher_p = stats.fisher_exact([[f_here, n - f_here], [f_ref, n - f_ref]])[1] if n else None
+    return {"arm": arm, "level": level, "reference": ref_level, "pairs": n, "failed_level": f_here,
+            "failed_reference": f_ref, "only_level": b, "only_reference": c, "mcnemar_p": stats.mcnemar_exact(b, c),
+            "fisher_p_unpaired": fisher_p, "nrmse_diff": _diffs(pairs, "nrmse_test"),
+            "freq_diff_hz": _diffs(pairs, "test_freq_hz")}
+
+
 def compare(rows, levels):
     """One dict per arm and level but the first: pairs, failures of each, discordant pairs,
     McNemar p, unpaired Fisher p, mean paired differences of NRMSE and frequency [lo, hi]."""
-    out = []
-    for arm in sorted({r["stance"] for r in rows}):
-        ref_level = levels[0]
-        ref = _by_seed([r for r in rows if r["stance"] == arm and r["delay_ticks"] == ref_level])
-        for level in levels[1:]:
-            here = _by_seed([r for r in rows if r["stance"] == arm and r["delay_ticks"] == level])
-            pairs = [(here[k], ref[k]) for k in sorted(here) if k in ref
-                     and outcome(here[k]).completed and outcome(ref[k]).completed]
-            fails = [(outcome(a).failed, outcome(b).failed) for a, b in pairs]
-            b = sum(1 for x, y in fails if x and not y)   # fails only at the level
-            c = sum(1 for x, y in fails if y and not x)   # fails only at the reference
-            f_here, f_ref = sum(x for x, _ in fails), sum(y for _, y in fails)
-            n = len(pairs)
-            _, fisher_p = stats.fisher_exact([[f_here, n - f_here], [f_ref, n - f_ref]]) if n else (None, None)
-            out.append({"arm": arm, "level": level, "reference": ref_level, "pairs": n,
-                        "failed_level": f_here, "failed_reference": f_ref, "only_level": b, "only_reference": c,
-                        "mcnemar_p": stats.mcnemar_exact(b, c), "fisher_p_unpaired": fisher_p,
-                        "nrmse_diff": _diffs(pairs, "nrmse_test"), "freq_diff_hz": _diffs(pairs, "test_freq_hz")})
-    return out
+    return [_level(arm, level, levels[0], _pairs(rows, arm, level, levels[0]))
+            for arm in sorted({r["stance"] for r in rows}) for level in levels[1:]]
 
 
 def _ci(d):
