@@ -116,6 +116,23 @@ def run_local(jobs_list, jobs, timeout, bar):
     return results
 
 
+# Trials per Dask task: about this many tasks per worker thread.  One task per trial costs the
+# scheduler's round trip per trial (measured ~0.13 s on the 2-core machine under load, a fifth of
+# a forked trial); a few tasks per worker keep the load balanced and amortise it.
+DASK_TASKS_PER_THREAD = 8
+
+
+def run_trials(jobs, timeout):
+    """Several trials one after another (one Dask task)."""
+    return [run_trial(s, c, timeout) for s, c in jobs]
+
+
+def _crashed(spec, why):
+    return {"condition": spec.get("condition", ""), "stance": spec["stance"], "seed": spec["seed"],
+            "speed": spec["speed"], "delay_ticks": spec["delay"], "status": "crashed", "dir": spec["dir"],
+            "criterion": spec.get("criterion"), "error": "dask: %s" % why}
+
+
 def run_dask(jobs_list, scheduler, timeout, bar):
     from distributed import Client, as_completed as dask_completed
     try:
@@ -124,21 +141,21 @@ def run_dask(jobs_list, scheduler, timeout, bar):
         raise UsageError("cannot reach dask scheduler %s: %s" % (scheduler, e))
     results = [None] * len(jobs_list)
     try:
-        futs = [client.submit(run_trial, s, c, timeout, pure=False, key="hyq-trial-%d-%s" % (i, Path(s["dir"]).name))
-                for i, (s, c) in enumerate(jobs_list)]
-        index = {f.key: i for i, f in enumerate(futs)}
+        threads = max(1, sum(client.nthreads().values()))
+        k = max(1, -(-len(jobs_list) // (DASK_TASKS_PER_THREAD * threads)))
+        chunks = [list(range(i, min(i + k, len(jobs_list)))) for i in range(0, len(jobs_list), k)]
+        futs = [client.submit(run_trials, [jobs_list[i] for i in ch], timeout, pure=False,
+                              key="hyq-trials-%d-%s" % (ch[0], Path(jobs_list[ch[0]][0]["dir"]).name))
+                for ch in chunks]
+        index = {f.key: ch for f, ch in zip(futs, chunks)}
         for f in dask_completed(futs):
-            i = index[f.key]
             try:
-                results[i] = score(f.result())
+                rows = f.result()
             except Exception as e:  # a worker died or the task raised: record, never drop
-                s = jobs_list[i][0]
-                results[i] = {"condition": s.get("condition", ""), "stance": s["stance"], "seed": s["seed"],
-                              "speed": s["speed"],
-                              "delay_ticks": s["delay"], "status": "crashed", "dir": s["dir"],
-                              "criterion": s.get("criterion"),
-                              "error": "dask: %s" % e}
-            bar.update(1, note=_note(results[i]))
+                rows = [_crashed(jobs_list[i][0], e) for i in index[f.key]]
+            for i, r in zip(index[f.key], rows):
+                results[i] = score(r)
+                bar.update(1, note=_note(results[i]))
     finally:
         client.close()
     return results
