@@ -14,6 +14,7 @@ BENCH_SHOW := python3 test/bench/bench_host.py stamp
 ##                      the campaign on Dask with 1 and 2 workers                 ~1.5 min
 ##   make bench-sweep   a 1,000-trial delay sweep forked from shared prefixes: trials/h on the
 ##                      local pool and on Dask (2 workers)                     ~4 min idle
+##   make bench-fork    campaign --fork vs whole trials, the registered delay levels  ~6 min idle
 ##   make bench-sim     the simulator alone (180 s of standing)                ~15 s
 ##   make bench-elm     the ELM: firmware vs Eigen vs numpy                    ~15 s
 ##   make bench-can     what the bus costs per trial, the bus-load budget      ~30 s
@@ -112,6 +113,18 @@ bench-sweep: hyq_ctrl $(VENV)/.ok
 	@rm -rf $(BUILD)/bench/sweep
 	@$(BENCH_SHOW) $(BUILD)/bench/sweep.json
 BENCH_TARGETS += bench-sweep
+
+# ---- campaign --fork against whole trials on the registered design's delay dose-response (both
+# arms, delays 0,10,20,40, FORK_SEEDS), both ways in one run (test/bench/bench_fork.py)
+FORK_SEEDS ?= 1001-1020
+.PHONY: bench-fork
+bench-fork: hyq_ctrl $(VENV)/.ok
+	@mkdir -p $(BUILD)/bench
+	$(PY) test/bench/bench_fork.py $(BUILD)/bench/fork $(FORK_SEEDS) > $(BUILD)/bench/fork.json.tmp
+	@mv $(BUILD)/bench/fork.json.tmp $(BUILD)/bench/fork.json
+	@rm -rf $(BUILD)/bench/fork
+	@$(BENCH_SHOW) $(BUILD)/bench/fork.json
+BENCH_TARGETS += bench-fork
 
 # ---- the simulator alone: 180 s of PD standing
 $(BUILD)/bench_bin/bench_sim: test/bench/bench_sim.c $(BUILD)/libhyqsim.a $(BUILD)/libhyqfw.a

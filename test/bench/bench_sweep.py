@@ -5,8 +5,9 @@ its first 159 s once and forks every level from that checkpoint (hyqtools.campai
   bench_sweep.py OUT_DIR [SEEDS] [DELAYS]     (default 1-10 and 0-49: 2 x 10 x 50 = 1,000 trials)
                                               -> one JSON object on stdout
 
-Runs the sweep twice: on the local pool (2 jobs) and on Dask (distributed.LocalCluster: a real
-scheduler and 2 single-threaded worker processes).  Every trial is a full 180 s trial (its log
+Runs the sweep three times: on the local pool (2 jobs), on Dask (distributed.LocalCluster: a real
+scheduler and 2 single-threaded worker processes), on the local pool again; Dask is held against
+the mean of the two local runs (the machine's load drifts between runs).  Every trial is a full 180 s trial (its log
 and summary those of the trial run whole); the rate counts them so: trials / wall hour.  Logs are
 deleted once read (--drop-logs: 26 MB each).  The figures depend on the machine's load, printed
 beside them (loadavg before and after each run).
@@ -58,8 +59,12 @@ def main():
     seeds = sys.argv[2] if len(sys.argv) > 2 else "1-10"
     delays = sys.argv[3] if len(sys.argv) > 3 else "0-49"
     out.mkdir(parents=True, exist_ok=True)
-    local = campaign(out / "local", seeds, delays, ["--jobs=2"])
+    local1 = campaign(out / "local", seeds, delays, ["--jobs=2"])
     dask = on_dask(out / "dask", seeds, delays)
+    local2 = campaign(out / "local", seeds, delays, ["--jobs=2"])
+    local = {"trials": local1["trials"], "prefixes": local1["prefixes"], "runs": [local1, local2],
+             "trials_per_hour": round((local1["trials_per_hour"] + local2["trials_per_hour"]) / 2),
+             "cpu_s_local_processes": round((local1["cpu_s_local_processes"] + local2["cpu_s_local_processes"]) / 2, 2)}
     # CPU per trial on the local pool: what an otherwise idle 2-core machine would reach
     idle_rate = local["trials"] / (local["cpu_s_local_processes"] / 2.0) * 3600.0
     print(json.dumps({
