@@ -13,7 +13,7 @@
 
 #include "fault_codes.h"
 #include "hyq_sim.h"
-#include "sim_checkpoint.h"
+#include "hal_checkpoint.h"
 #include "hyq_timing.h"
 #include "world.h"
 
@@ -131,42 +131,17 @@ static void ode_state_io(ckpt_io_t *io, void *state)
         self->first_trip_tick = (int64_t)trip;
 }
 
-static void ode_identity(uint8_t digest[CKPT_DIGEST_LEN]) { ckpt_sha256("hal ode", 7, digest); }
-
 static long ode_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
 {
     hal_ode_t *self = h->priv;
-    uint8_t id[CKPT_DIGEST_LEN];
-    ode_identity(id);
-    const size_t sim_len = hyq_sim_checkpoint_size(self->sim);
-    const size_t own_len = ckpt_save_visit(NULL, 0, CKPT_KIND_HAL, id, ode_state_io, self);
-    if (!buf)
-        return (long)(sim_len + own_len);
-    if (len < sim_len + own_len) {
-        snprintf(h->error, sizeof(h->error), "--hal=ode checkpoint: %zu bytes of room, %zu needed", len,
-                 sim_len + own_len);
-        return -ENOSPC;
-    }
-    if (hyq_sim_checkpoint_save(self->sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
-        return -EINVAL;
-    ckpt_save_visit(buf + sim_len, own_len, CKPT_KIND_HAL, id, ode_state_io, self);
-    return (long)(sim_len + own_len);
+    return hal_sim_checkpoint_save(h, self->sim, ode_state_io, self, buf, len);
 }
 
 static int ode_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
 {
     hal_ode_t *self = h->priv;
-    uint8_t id[CKPT_DIGEST_LEN];
-    ode_identity(id);
-    const size_t sim_len = ckpt_section_len_at(buf, len);
-    if (sim_len == 0 || sim_len > len) {
-        snprintf(h->error, sizeof(h->error), "--hal=ode checkpoint truncated or not one (%zu bytes)", len);
-        return -EINVAL;
-    }
     hal_ode_t own = *self;   /* the backend stays as it is if either section is refused */
-    if (ckpt_restore_visit(buf + sim_len, len - sim_len, CKPT_KIND_HAL, id, ode_state_io, &own, h->error,
-                           sizeof(h->error)) != 0 ||
-        hyq_sim_checkpoint_restore(self->sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
+    if (hal_sim_checkpoint_restore(h, self->sim, ode_state_io, &own, buf, len) != 0)
         return -EINVAL;
     *self = own;
     return 0;

@@ -12,7 +12,7 @@
 #include <errno.h>
 #include <string.h>
 
-#include "sim_checkpoint.h"
+#include "hal_checkpoint.h"
 
 static void e2e_rx_io(ckpt_io_t *io, hyq_e2e_rx_t *r)
 {
@@ -145,8 +145,6 @@ static void vbus_state_io(ckpt_io_t *io, void *state)
     ckpt_io_u64(io, &v->vbus.now_us, 1);
 }
 
-static void vbus_identity(uint8_t digest[CKPT_DIGEST_LEN]) { ckpt_sha256("hal vbus", 8, digest); }
-
 static int not_carried(hal_t *h, const hal_bus_t *b)
 {
     const char *why = b->auth || b->nodes_auth ? "--bus-auth (the MAC contexts are not carried)"
@@ -166,21 +164,7 @@ long bus_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
     v.bus = *b;
     v.nodes = b->nodes;
     v.vbus = *b->vbus;
-    uint8_t id[CKPT_DIGEST_LEN];
-    vbus_identity(id);
-    const size_t sim_len = hyq_sim_checkpoint_size(b->nodes.sim);
-    const size_t own_len = ckpt_save_visit(NULL, 0, CKPT_KIND_HAL, id, vbus_state_io, &v);
-    if (!buf)
-        return (long)(sim_len + own_len);
-    if (len < sim_len + own_len) {
-        snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint: %zu bytes of room, %zu needed", len,
-                 sim_len + own_len);
-        return -ENOSPC;
-    }
-    if (hyq_sim_checkpoint_save(b->nodes.sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
-        return -EINVAL;
-    ckpt_save_visit(buf + sim_len, own_len, CKPT_KIND_HAL, id, vbus_state_io, &v);
-    return (long)(sim_len + own_len);
+    return hal_sim_checkpoint_save(h, b->nodes.sim, vbus_state_io, &v, buf, len);
 }
 
 int bus_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
@@ -188,20 +172,11 @@ int bus_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
     hal_bus_t *b = h->priv;
     if (not_carried(h, b) != 0)
         return -ENOTSUP;
-    uint8_t id[CKPT_DIGEST_LEN];
-    vbus_identity(id);
-    const size_t sim_len = ckpt_section_len_at(buf, len);
-    if (sim_len == 0 || sim_len > len) {
-        snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint truncated or not one (%zu bytes)", len);
-        return -EINVAL;
-    }
     static vbus_state_t v;   /* read into a copy: the backend stays as it is if refused */
     v.bus = *b;
     v.nodes = b->nodes;
     v.vbus = *b->vbus;
-    if (ckpt_restore_visit(buf + sim_len, len - sim_len, CKPT_KIND_HAL, id, vbus_state_io, &v, h->error,
-                           sizeof(h->error)) != 0 ||
-        hyq_sim_checkpoint_restore(b->nodes.sim, buf, sim_len, h->error, sizeof(h->error)) != 0)
+    if (hal_sim_checkpoint_restore(h, b->nodes.sim, vbus_state_io, &v, buf, len) != 0)
         return -EINVAL;
     /* Only the carried fields: the pointers (transports, bus, simulator, log) stay this process's. */
     b->ep = v.bus.ep;
