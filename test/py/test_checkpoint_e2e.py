@@ -11,7 +11,9 @@ from pathlib import Path
 import lcm
 import pytest
 
+from can_attacker import write_key
 from hyqtools.lib.firmware_params import TICK_HZ
+from test_net_stall_e2e import loop_like_trace, write_trace
 
 REPO = Path(__file__).resolve().parents[2]
 CTRL = REPO / "hyq_ctrl"
@@ -45,18 +47,37 @@ def record(out):
     return events, {k: v for k, v in s.items() if k not in TIMING}
 
 
+KEY = "@KEY@"      # a --bus-auth key file of the test's own
+TRACE = "@TRACE@"  # a latency trace of the test's own
+# hydraulic actuators are the default; a stall at 5 s and the trace act inside the prefix
 CASES = {
     "pse-ode": ["--hal=ode"],
+    "pse-ode-ideal": ["--hal=ode", "--actuator=ideal"],
     "rse-ode-realism": ["--hal=ode", "--stance=rse", *REALISM],
     "pse-ode-realism": ["--hal=ode", *REALISM],
+    "rse-ode-ideal-realism": ["--hal=ode", "--stance=rse", "--actuator=ideal", *REALISM],
+    "pse-ode-stall": ["--hal=ode", "--net-stall=5:200"],
+    "rse-ode-trace": ["--hal=ode", "--stance=rse", "--latency-trace=" + TRACE],
     "rse-vbus": ["--hal=vbus", "--stance=rse"],
+    "pse-vbus-ideal": ["--hal=vbus", "--actuator=ideal"],
     "pse-vbus-latency": ["--hal=vbus", "--latency=4", "--latency-jitter=1"],
+    "rse-vbus-auth": ["--hal=vbus", "--stance=rse", "--bus-auth=" + KEY],
+    "pse-vbus-auth-realism": ["--hal=vbus", "--bus-auth=" + KEY, "--latency=4", "--latency-jitter=1",
+                              "--torque-noise=1"],
 }
+
+
+def own_files(tmp_path, args):
+    """The cases' placeholders made files in tmp_path."""
+    key = write_key(tmp_path / "bus.hex", "000102030405060708090a0b0c0d0e0f")
+    lag, n_out = loop_like_trace(rows=3000, seed=2)
+    trace = write_trace(tmp_path / "loop.trace", lag, n_out)
+    return [a.replace(KEY, str(key)).replace(TRACE, str(trace)) for a in args]
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_resumed_trial_equals_the_whole_one(tmp_path, case):
-    opts = [*SHORT, *CASES[case]]
+    opts = own_files(tmp_path, [*SHORT, *CASES[case]])
     whole = trial(tmp_path / "whole", *opts, "--delay-ticks=5")
     prefix = trial(tmp_path / "prefix", *opts, "--delay-ticks=0", "--checkpoint-at=3,7",
                    "--checkpoint-dir=%s" % (tmp_path / "ck"))
@@ -104,6 +125,7 @@ def reseal(buf):
     (["--latency=3"], "--latency differs from the checkpoint's and acts from the start"),
     (["--stance=rse"], "--stance differs"),
     (["--hal=vbus"], "--hal differs"),
+    (["--actuator=ideal"], "--actuator differs from the checkpoint's and acts from the start"),
     (["--delay-at=2"], "--delay-at differs from the checkpoint's and acts from 2.000 s, before the checkpoint's 3.000 s"),
     (["--delay-at=2.5", "--delay-ticks=4"], "acts from 2.500 s"),
 ])
@@ -147,3 +169,29 @@ def test_a_prefix_stops_at_its_checkpoint_and_forks(tmp_path):
     whole = trial(tmp_path / "whole", *SHORT, "--delay-ticks=7")
     fork = trial(tmp_path / "fork", "--resume=%s" % (p / "t8.000.ckpt"), "--delay-ticks=7")
     assert record(fork) == record(whole)
+
+
+def test_a_stall_forks_where_the_link_is_on_anyway(tmp_path):
+    """--net-stall acts from its first stall's start only where the link runs anyway (here a
+    latency): a stall at 8 s forks from 7 s; without a latency it acts from the start (it turns
+    the link on, which the tick records show from tick 0) and is refused."""
+    lat = [*SHORT, "--latency=4"]
+    whole = trial(tmp_path / "whole", *lat, "--net-stall=8:200")
+    trial(tmp_path / "prefix", *lat, "--checkpoint-at=7")
+    fork = trial(tmp_path / "fork", "--resume=%s" % (tmp_path / "prefix/t7.000.ckpt"), "--net-stall=8:200")
+    assert record(fork) == record(whole)
+    says = refused(tmp_path, "--resume=%s" % (tmp_path / "prefix/t7.000.ckpt"), "--net-stall=6:200")
+    assert "--net-stall differs from the checkpoint's and acts from 6.000 s" in says
+    trial(tmp_path / "plain", *SHORT, "--checkpoint-at=7")
+    says = refused(tmp_path, "--resume=%s" % (tmp_path / "plain/t7.000.ckpt"), "--net-stall=8:200")
+    assert "--net-stall differs from the checkpoint's and acts from 0.000 s" in says
+
+
+def test_a_changed_latency_trace_is_refused(tmp_path):
+    """The trace is read again on resume: rows other than the checkpoint's are refused."""
+    lag, n_out = loop_like_trace(rows=3000, seed=2)
+    trace = write_trace(tmp_path / "loop.trace", lag, n_out)
+    trial(tmp_path / "a", *SHORT, "--latency-trace=%s" % trace, "--checkpoint-at=3")
+    write_trace(trace, lag + 1, n_out)
+    says = refused(tmp_path, "--resume=%s" % (tmp_path / "a/t3.000.ckpt"))
+    assert "--latency-trace's rows differ" in says

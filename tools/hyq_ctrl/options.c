@@ -114,7 +114,8 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { .name = "net-stall", .kind = CLI_STRING, .field = CLI_STR(&o->net_stall_spec),
           .help = "realism: the network process stalls from AT [s] for MS [ms]: it holds its output and skips "
                   "those ticks' samples; AT:MS[,AT:MS...]",
-          .echo = CLI_ECHO_RECORD, .json = "net_stall", .group = realism, .default_text = "off" },
+          .echo = CLI_ECHO_RECORD, .json = "net_stall", .group = realism, .default_text = "off",
+          .acts_from = &o->net_stall_from },
         { .name = "grf-source", .kind = CLI_CHOICE, .field = CLI_INT(&c->grf_source), .choices = "loadcells|torques",
           .help = "realism: network GRF from the load cells or -(J^T)^-1 tau of the torque sensors",
           .echo = CLI_ECHO_RECORD, .json = "grf_source", .group = realism },
@@ -291,6 +292,10 @@ static int finish(ctrl_options_t *o, char *err, size_t errlen)
         return -1;
     if (finish_trace(o, err, errlen) != 0)
         return -1;
+    /* Until its first stall a stall only switches the link on (link_age shows it from tick 0); where
+     * the link is on anyway (latency, jitter, a trace) it acts from that stall's start. */
+    const int link_on = c->link.latency_s > 0.0f || c->link.jitter_s > 0.0f || c->link.per_tick;
+    o->net_stall_from = c->link.n_stalls == 0 ? UINT32_MAX : link_on ? c->link.stall[0].start_tick : 0u;
     if (o->test_hook_nan_clock)
         c->test_nan_clock_from_tick = s->train_ticks + s->closing_ticks;
     if (!o->seen_net_seed) /* each trial its own network, unless pinned */

@@ -36,6 +36,7 @@ typedef struct {
     int seen_duration, seen_net_seed, seen_latency, seen_trace_offset;
     /* the network link's stalls and trace (cfg.link.stall, cfg.link.per_tick from them) */
     const char *net_stall_spec;        /* --net-stall */
+    uint32_t net_stall_from;           /* the tick --net-stall acts from (a resume's bound, finish()) */
     const char *latency_trace_path;    /* --latency-trace */
     const char *latency_trace_name, *latency_trace_run; /* echoed: its file name, its header's run */
     uint32_t latency_trace_offset;     /* its row at tick 0 */

@@ -20,8 +20,25 @@ typedef struct {
     uint64_t log_from, log_to;           /* their bytes: after the options record, up to the checkpoint */
     uint64_t log_events;                 /* the log's event count at the checkpoint */
     uint8_t log_sha[CKPT_DIGEST_LEN];    /* SHA-256 of those bytes */
+    uint8_t trace_sha[CKPT_DIGEST_LEN];  /* --latency-trace: its rows as read (the file may change) */
     trial_metrics_t metrics;
 } trial_state_t;
+
+/* The rows of a latency trace (none: the digest of nothing).  0, or -1. */
+static int trace_digest(const latency_trace_t *t, uint8_t digest[CKPT_DIGEST_LEN])
+{
+    ckpt_io_t io;
+    if (ckpt_io_hash_begin(&io) != 0)
+        return -1;
+    uint32_t rows = t->rows;
+    ckpt_io_u32(&io, &rows, 1);
+    if (rows > 0) {
+        ckpt_io_u32(&io, t->lag, rows);
+        ckpt_io_u8(&io, t->reads, rows);
+    }
+    ckpt_io_hash_end(&io, digest);
+    return 0;
+}
 
 static void series_io(ckpt_io_t *io, phase_series_t *s)
 {
@@ -98,6 +115,7 @@ static void trial_state_io(ckpt_io_t *io, void *state)
     ckpt_io_u64(io, &s->log_to, 1);
     ckpt_io_u64(io, &s->log_events, 1);
     ckpt_io_u8(io, s->log_sha, sizeof(s->log_sha));
+    ckpt_io_u8(io, s->trace_sha, sizeof(s->trace_sha));
     metrics_io(io, &s->metrics);
 }
 
@@ -141,6 +159,8 @@ int trial_checkpoint_write(trial_t *t, uint64_t tick)
     if (trial_log_digest(s.log_path, s.log_from, s.log_to, s.log_sha, err, sizeof(err)) != 0)
         return fail("--checkpoint-at", err);
     s.metrics = t->metrics;
+    if (trace_digest(&o->trace, s.trace_sha) != 0)
+        return fail("--checkpoint-at", "no SHA-256 for the latency trace");
 
     uint8_t id[CKPT_DIGEST_LEN];
     trial_identity(id);
@@ -291,6 +311,11 @@ trial_resume_t *trial_resume_open(ctrl_options_t *o, int argc, char **argv)
         goto fail;
     if (check_options(r, o, file) != 0)
         goto fail;
+    uint8_t trace_sha[CKPT_DIGEST_LEN];
+    if (trace_digest(&o->trace, trace_sha) != 0 || memcmp(trace_sha, r->state.trace_sha, sizeof(trace_sha)) != 0) {
+        refuse(file, "--latency-trace's rows differ from those the checkpoint was made with (the file changed)");
+        goto fail;
+    }
     char log[PATH_MAX + 32], real[PATH_MAX];
     snprintf(log, sizeof(log), "%s/trial.lcmlog", o->out_dir);
     if (realpath(log, real) && strcmp(real, r->state.log_path) == 0) {
