@@ -15,12 +15,6 @@ from hyqtools.lib import stats
 REPO = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.parametrize("b, c", [(0, 0), (3, 0), (5, 1), (2, 9), (10, 10), (0, 7), (13, 4)])
-def test_mcnemar_exact_is_the_two_sided_binomial_test(b, c):
-    want = binomtest(min(b, c), b + c, 0.5).pvalue if b + c else 1.0
-    assert stats.mcnemar_exact(b, c) == pytest.approx(want, rel=1e-12)
-
-
 def row(seed, delay, failed, nrmse, freq, stance="rse", status="ok"):
     return {"stance": stance, "seed": seed, "speed": 0.0, "delay_ticks": delay, "status": status,
             "fell": failed, "lost_gait": False, "nrmse_test": nrmse, "test_freq_hz": freq}

@@ -32,12 +32,11 @@ def _pairs(rows, arm, level, ref_level):
 
 def _level(arm, level, ref_level, pairs):
     fails = [(outcome(a).failed, outcome(b).failed) for a, b in pairs]
-    b = sum(1 for x, y in fails if x and not y)   # fails only at the level
-    c = sum(1 for x, y in fails if y and not x)   # fails only at the reference
+    c, b, mcnemar_p = stats.mcnemar_exact(fails)   # fail only at the reference, only at the level
     f_here, f_ref, n = sum(x for x, _ in fails), sum(y for _, y in fails), len(pairs)
     fisher_p = stats.fisher_exact([[f_here, n - f_here], [f_ref, n - f_ref]])[1] if n else None
     return {"arm": arm, "level": level, "reference": ref_level, "pairs": n, "failed_level": f_here,
-            "failed_reference": f_ref, "only_level": b, "only_reference": c, "mcnemar_p": stats.mcnemar_exact(b, c),
+            "failed_reference": f_ref, "only_level": b, "only_reference": c, "mcnemar_p": mcnemar_p,
             "fisher_p_unpaired": fisher_p, "nrmse_diff": _diffs(pairs, "nrmse_test"),
             "freq_diff_hz": _diffs(pairs, "test_freq_hz")}
 

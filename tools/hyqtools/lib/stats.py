@@ -76,17 +76,6 @@ def fisher_exact(table):
     return odds, min(1.0, num / math.comb(r1 + r2, c1))
 
 
-def mcnemar_exact(b, c):
-    """Two-sided exact McNemar test of paired binary outcomes: b pairs changed one way, c the
-    other (the discordant pairs); p = the two-sided binomial test of min(b, c) in b + c at 1/2.
-    1.0 without discordant pairs."""
-    n = b + c
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, i) for i in range(min(b, c) + 1))
-    return min(1.0, 2.0 * tail / 2 ** n)
-
-
 def fisher_failures(rows_by_arm):
     """Two-sided Fisher exact test, PSE vs RSE x failed vs not (completed trials):
     {table, odds_ratio, p_value}, or None without both arms."""
