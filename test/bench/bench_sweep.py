@@ -8,8 +8,8 @@ its first 159 s once and forks every level from that checkpoint (hyqtools.campai
 Runs the sweep three times: on the local pool (2 jobs), on Dask (distributed.LocalCluster: a real
 scheduler and 2 single-threaded worker processes), on the local pool again; Dask is held against
 the mean of the two local runs (the machine's load drifts between runs).  Every trial is a full 180 s trial (its log
-and summary those of the trial run whole); the rate counts them so: trials / wall hour.  Logs are
-deleted once read (--drop-logs: 26 MB each).  The figures depend on the machine's load, printed
+and summary those of the trial run whole); the rate counts them so: trials / wall hour.  No logs are
+written (--drop-logs: hyq_ctrl --no-log; 26 MB each otherwise).  The figures depend on the machine's load, printed
 beside them (loadavg before and after each run).
 """
 import json

@@ -82,3 +82,15 @@ def test_a_campaign_run_again_redoes_only_what_is_missing(both, tmp_path):
     assert {p.parent.name for p in redone} == {"rse-s2-v0-d3", "pse-s1-v0-d6"}
     assert not any(".ckpt" in p.name for p in redone)      # no prefix ran again
     assert rows(out) == rows(done)
+
+
+def test_drop_logs_writes_no_logs_and_the_same_results(both, tmp_path):
+    """--drop-logs: the trials and prefixes run with hyq_ctrl --no-log (no 26 MB log to write and
+    no prefix to copy into each fork) and tabulate the very same rows."""
+    _, fork = both
+    out = campaign(tmp_path / "nolog", "--fork", "--drop-logs")
+    assert rows(out) == rows(fork)
+    assert not list(out.rglob("trial.lcmlog"))
+    for a, b in zip(trial_dirs(fork), trial_dirs(out)):
+        sa, sb = trial_record(a)[1], json.loads((b / "summary.json").read_text())
+        assert {k: v for k, v in sb.items() if k not in TIMING} == dict(sa, log=None), a.name

@@ -195,3 +195,18 @@ def test_a_changed_latency_trace_is_refused(tmp_path):
     write_trace(trace, lag + 1, n_out)
     says = refused(tmp_path, "--resume=%s" % (tmp_path / "a/t3.000.ckpt"))
     assert "--latency-trace's rows differ" in says
+
+
+def test_no_log_gives_the_same_summary_and_forks(tmp_path):
+    """--no-log: no trial.lcmlog, the same summary (its "log" null); a checkpoint of such a trial
+    forks with --no-log to the whole trial's summary, and is refused without it."""
+    whole = trial(tmp_path / "whole", *SHORT, "--delay-ticks=5")
+    p = trial(tmp_path / "p", *SHORT, "--no-log", "--checkpoint-at=7", "--checkpoint-stop")
+    fork = trial(tmp_path / "fork", "--resume=%s" % (p / "t7.000.ckpt"), "--delay-ticks=5", "--no-log")
+    assert not (p / "trial.lcmlog").exists() and not (fork / "trial.lcmlog").exists()
+    assert json.loads((fork / "summary.json").read_text())["log"] is None
+    s = json.loads((fork / "summary.json").read_text())
+    assert dict({k: v for k, v in s.items() if k not in TIMING}, log="trial.lcmlog") == record(whole)[1]
+    says = refused(tmp_path, "--resume=%s" % (p / "t7.000.ckpt"), "--no-plots")
+    assert "its trial wrote no log (--no-log): resume it with --no-log" in says
+    assert "add --no-plots" in refused(tmp_path, *SHORT, "--no-log")

@@ -134,6 +134,9 @@ static size_t build_table(ctrl_options_t *o, cli_option_t *t)
         { .name = "out", .kind = CLI_STRING, .field = CLI_STR(&o->out_dir), .help = "output directory", .acts_from = &CLI_ACTS_NEVER },
         { .name = "quiet", .kind = CLI_FLAG, .field = CLI_INT(&o->quiet), .help = "no progress bar, no report", .acts_from = &CLI_ACTS_NEVER },
         { .name = "no-plots", .kind = CLI_FLAG, .field = CLI_INT(&o->no_plots), .help = "do not draw the figures", .acts_from = &CLI_ACTS_NEVER },
+        { .name = "no-log", .kind = CLI_FLAG, .field = CLI_INT(&o->no_log),
+          .help = "write no trial.lcmlog, summary.json only (the same summary; large sweeps); needs --no-plots",
+          .acts_from = &CLI_ACTS_NEVER },
         { .name = "fault", .kind = CLI_LIST, .field = CLI_LST(&o->fault_args),
           .help = "inject a fault KIND:ARGS, repeatable (docs/faults.md)" },
         WORLD_OPT_URDF(&o->world),
@@ -304,6 +307,10 @@ static int finish(ctrl_options_t *o, char *err, size_t errlen)
         if (hal_fault_parse(o->fault_args.items[i], &o->faults[i], err, errlen) != 0)
             return -1;
     o->n_faults = o->fault_args.n;
+    if (o->no_log && !o->no_plots) {
+        snprintf(err, errlen, "--no-log leaves nothing to draw the figures from: add --no-plots");
+        return -1;
+    }
     return finish_checkpoints(o, err, errlen);
 }
 

@@ -32,6 +32,7 @@ typedef struct {
     /* the program's own */
     const char *hal_spec, *out_dir, *lcm_url, *rerun_addr, *bus_auth_keyfile;
     int quiet, no_plots, realtime;
+    int no_log;                        /* --no-log: summary.json only */
     int test_hook_nan_clock;           /* the test hook's flag: cfg.test_nan_clock_from_tick from it */
     int seen_duration, seen_net_seed, seen_latency, seen_trace_offset;
     /* the network link's stalls and trace (cfg.link.stall, cfg.link.per_tick from them) */

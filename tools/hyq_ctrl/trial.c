@@ -125,7 +125,7 @@ static int open_outputs(trial_t *t, const ctrl_options_t *o)
         return bad("--out", err);
     }
     snprintf(path, sizeof(path), "%s/trial.lcmlog", o->out_dir);
-    if (!(t->log = trial_log_open(path, err, sizeof(err))))
+    if (!(t->log = trial_log_open(o->no_log ? NULL : path, err, sizeof(err))))
         return bad("--out", err);
     json_out_t j;
     json_init(&j, t->json, sizeof(t->json));

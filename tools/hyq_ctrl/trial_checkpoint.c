@@ -150,13 +150,13 @@ int trial_checkpoint_write(trial_t *t, uint64_t tick)
     s.n_args = o->n_trial_args;
     char log[PATH_MAX + 32], err[512];
     snprintf(log, sizeof(log), "%s/trial.lcmlog", o->out_dir);
-    if (!realpath(log, s.log_path))
+    if (!o->no_log && !realpath(log, s.log_path))   /* --no-log: "", no events to carry */
         return fail("--checkpoint-at", strerror(errno));
     const trial_log_pos_t at = trial_log_position(t->log);
     s.log_from = t->log_start.bytes;
     s.log_to = at.bytes;
     s.log_events = (uint64_t)at.events;
-    if (trial_log_digest(s.log_path, s.log_from, s.log_to, s.log_sha, err, sizeof(err)) != 0)
+    if (!o->no_log && trial_log_digest(s.log_path, s.log_from, s.log_to, s.log_sha, err, sizeof(err)) != 0)
         return fail("--checkpoint-at", err);
     s.metrics = t->metrics;
     if (trace_digest(&o->trace, s.trace_sha) != 0)
@@ -311,6 +311,10 @@ trial_resume_t *trial_resume_open(ctrl_options_t *o, int argc, char **argv)
         goto fail;
     if (check_options(r, o, file) != 0)
         goto fail;
+    if (!r->state.log_path[0] && !o->no_log) {
+        refuse(file, "its trial wrote no log (--no-log): resume it with --no-log");
+        goto fail;
+    }
     uint8_t trace_sha[CKPT_DIGEST_LEN];
     if (trace_digest(&o->trace, trace_sha) != 0 || memcmp(trace_sha, r->state.trace_sha, sizeof(trace_sha)) != 0) {
         refuse(file, "--latency-trace's rows differ from those the checkpoint was made with (the file changed)");

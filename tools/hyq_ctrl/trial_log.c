@@ -24,6 +24,8 @@ trial_log_t *trial_log_open(const char *path, char *err, size_t errlen)
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
+    if (!path)
+        return l;   /* --no-log: the events counted, not written */
     l->log = lcm_eventlog_create(path, "w");
     if (!l->log) {
         snprintf(err, errlen, "cannot write %s: %s", path, strerror(errno));
@@ -35,6 +37,10 @@ trial_log_t *trial_log_open(const char *path, char *err, size_t errlen)
 
 static int write_event(trial_log_t *l, const char *channel, int64_t sim_us, void *data, int len)
 {
+    if (!l->log) {
+        l->events++;
+        return 0;
+    }
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof(ev));
     ev.eventnum = l->events++;
@@ -48,6 +54,8 @@ static int write_event(trial_log_t *l, const char *channel, int64_t sim_us, void
 
 int trial_log_json(trial_log_t *l, const char *channel, int64_t sim_us, const char *json)
 {
+    if (!l->log)
+        return write_event(l, channel, sim_us, NULL, 0);
     hyq_trial_t msg = { .utime = sim_us, .json = (char *)json };
     int len = hyq_trial_t_encoded_size(&msg);
     uint8_t *data = malloc((size_t)len);
@@ -62,6 +70,8 @@ int trial_log_json(trial_log_t *l, const char *channel, int64_t sim_us, const ch
 
 int trial_log_tick(trial_log_t *l, int64_t sim_us, const hyq_tick_t *rec)
 {
+    if (!l->log)
+        return write_event(l, "HYQ_TICK", sim_us, NULL, 0);
     int len = hyq_tick_t_encoded_size(rec);
     if (len > (int)sizeof(l->buf))
         return -EMSGSIZE;
@@ -78,12 +88,15 @@ void trial_log_close(trial_log_t *l)
 {
     if (!l)
         return;
-    lcm_eventlog_destroy(l->log);
+    if (l->log)
+        lcm_eventlog_destroy(l->log);
     free(l);
 }
 
 trial_log_pos_t trial_log_position(trial_log_t *l)
 {
+    if (!l->log)
+        return (trial_log_pos_t){ .bytes = 0u, .events = l->events };
     fflush(l->log->f);
     const long at = ftell(l->log->f);
     return (trial_log_pos_t){ .bytes = at < 0 ? 0u : (uint64_t)at, .events = l->events };
@@ -132,6 +145,10 @@ int trial_log_digest(const char *path, uint64_t from, uint64_t to, uint8_t diges
 int trial_log_continue(trial_log_t *l, const char *path, uint64_t from, uint64_t to, int64_t events,
                        const uint8_t digest[32], char *err, size_t errlen)
 {
+    if (!l->log) {   /* --no-log: nothing to continue, the count goes on */
+        l->events = events;
+        return 0;
+    }
     uint8_t got[32];
     fflush(l->log->f);
     const long start = ftell(l->log->f);

@@ -16,6 +16,7 @@
 
 typedef struct trial_log trial_log_t;
 
+/* path NULL (--no-log): a log that counts its events and writes none. */
 trial_log_t *trial_log_open(const char *path, char *err, size_t errlen);
 int  trial_log_json(trial_log_t *l, const char *channel, int64_t sim_us, const char *json);
 int  trial_log_tick(trial_log_t *l, int64_t sim_us, const hyq_tick_t *rec);

@@ -255,7 +255,10 @@ static void summary_json(json_out_t *j, trial_t *t)
     json_number(j, "duration_s", c->delay_len_ticks * dt);
     json_end_object(j);
     summary_gait(j, m, &c->trot, c->mode == CTRL_MODE_TRIAL, have_health ? &hh : NULL);
-    json_string(j, "log", "trial.lcmlog");
+    if (t->opt->no_log)
+        json_null(j, "log");
+    else
+        json_string(j, "log", "trial.lcmlog");
     json_end_object(j);
 }
 

@@ -76,7 +76,8 @@ def build_parser():
                     help="paired design: --fork, and each delay compared with the first over the same networks "
                          "(McNemar, paired differences) in summary.md")
     ap.add_argument("--drop-logs", action="store_true",
-                    help="delete each trial's trial.lcmlog once its row is read (large sweeps; summaries stay)")
+                    help="the trials write no trial.lcmlog (hyq_ctrl --no-log): summaries only, the same "
+                         "results (large sweeps)")
     ap.add_argument("--condition", default="", metavar="NAME",
                     help="label of this campaign's condition, recorded in results.csv (CTRL-OPTIONS after -- set it)")
     return ap

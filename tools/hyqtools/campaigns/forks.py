@@ -65,11 +65,12 @@ def plan(specs, ctrl, extra, out, stamp):
         m = members[0]
         pdir = Path(out).resolve() / PREFIX_DIR / ("%s-s%d-v%g%s" % (m["stance"], m["seed"], m["speed"],
                                                                        "-" + m["condition"] if m["condition"] else ""))
-        pspec = dict(m, dir=str(pdir), stamp=stamp, drop_log=False)   # its forks read its log
+        pspec = dict(m, dir=str(pdir), stamp=stamp)   # with a log unless its forks write none
         pcmd = trial_command(ctrl, pspec, extra) + ["--checkpoint-at=%g" % t, "--checkpoint-stop"]
         ckpt = pdir / checkpoint_name(t)
         for s in members:
             forks.append((dict(s, stamp=stamp), [str(ctrl), "--resume=%s" % ckpt, "--delay-ticks=%d" % s["delay"],
+                                                 *(["--no-log"] if s.get("drop_log") else []),
                                                  "--out=%s" % s["dir"], "--no-plots", "--quiet"], len(prefixes)))
         prefixes.append((pspec, pcmd))
     return prefixes, first, forks

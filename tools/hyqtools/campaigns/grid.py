@@ -81,4 +81,6 @@ def trial_command(ctrl, spec, extra):
            "--speed=%g" % spec["speed"]]
     if spec["delay"] is not None:
         cmd.append("--delay-ticks=%d" % spec["delay"])
+    if spec.get("drop_log"):
+        cmd.append("--no-log")
     return cmd + ["--out=%s" % spec["dir"], "--no-plots", "--quiet"] + list(extra)

@@ -87,11 +87,6 @@ def run_trial(spec, cmd, timeout):
             row["delay_ticks"] = dist.get("ticks")
         if row["returncode"] == 0:
             row["status"] = "interrupted" if summ.get("interrupted") else "ok"
-    if spec.get("drop_log"):
-        try:
-            _os.remove(_os.path.join(spec["dir"], "trial.lcmlog"))
-        except OSError:
-            pass
     if row["status"] == "ok":
         with open(done + ".tmp", "w") as f:
             _json.dump({"stamp": stamp, "row": row}, f)
