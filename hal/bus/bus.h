@@ -191,6 +191,8 @@ void bus_inject_tick(hal_bus_t *b, uint32_t tick, int before_sync);
 
 /* bus_stats.c */
 void bus_fault(hal_bus_t *b, uint8_t code);
+/* The name a node's reports are recorded under (hal_health_t), or NULL past the last node. */
+const char *bus_node_name(unsigned node);
 /* A bus state change of this end's CAN controller (node 0) or one a node reported. */
 void bus_state_change(hal_bus_t *b, unsigned node, can_bus_state_t state, int plausible);
 /* After a frame or an error frame: a change of our CAN controller's state

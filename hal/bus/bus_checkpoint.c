@@ -15,7 +15,11 @@
  * refused), so the image's layout is this program's.  What belongs to the
  * process rather than the trial stays the resuming process's own: the
  * configuration, transports, file, key objects and the simulator pointer
- * (scrub/keep_process below).  --bus-auth: the resumed process made its own
+ * (scrub/keep_process below).  The health record's names (hal_health_t:
+ * reported_by, a bus state's name and source) point at this program's
+ * string constants: they travel as text and come back as the very same
+ * constants (names_out/names_in).  A new pointer member of these structs
+ * needs its line in scrub and keep_process, or such a translation.  --bus-auth: the resumed process made its own
  * session at open; the checkpoint's nonces then re-derive the checkpoint's
  * session key on both ends, so the frames on the bus (sealed with it) check.
  * Not carried, so refused: --fault's frame faults (with --fault itself,
@@ -28,11 +32,65 @@
 
 #include "hal_checkpoint.h"
 
+#define NAME_LEN 16   /* the longest of the names below, with its NUL */
+
 typedef struct {
     hal_bus_t bus;                  /* the nodes inside */
     can_vbus_queue_t to[2];         /* the frames on the bus */
     uint64_t now_us;
+    /* the health record's names ("": NULL) */
+    char fault_by[HAL_HEALTH_MAX_FAULTS][NAME_LEN];
+    char state_name[HAL_HEALTH_MAX_BUS_STATES][NAME_LEN], state_source[HAL_HEALTH_MAX_BUS_STATES][NAME_LEN];
 } vbus_state_t;
+
+static void name_out(char out[NAME_LEN], const char **p)
+{
+    snprintf(out, NAME_LEN, "%s", *p ? *p : "");
+    *p = NULL;
+}
+
+/* The constant a saved name stands for (NULL for ""): 0, or -1 if none does (a damaged section). */
+static int name_in(const char in[NAME_LEN], const char **p)
+{
+    *p = NULL;
+    if (!in[0])
+        return 0;
+    for (unsigned node = 0; bus_node_name(node); node++)
+        if (!strcmp(in, bus_node_name(node)))
+            return *p = bus_node_name(node), 0;
+    for (int s = CAN_BUS_ERROR_ACTIVE; s <= CAN_BUS_STOPPED; s++)
+        if (!strcmp(in, can_bus_state_name((can_bus_state_t)s)))
+            return *p = can_bus_state_name((can_bus_state_t)s), 0;
+    if (!strcmp(in, "controller"))
+        return *p = "controller", 0;
+    return -1;
+}
+
+static void names_out(vbus_state_t *v)
+{
+    hal_health_t *hl = &v->bus.faults;
+    for (int i = 0; i < HAL_HEALTH_MAX_FAULTS; i++)
+        name_out(v->fault_by[i], &hl->faults[i].reported_by);
+    for (int i = 0; i < HAL_HEALTH_MAX_BUS_STATES; i++) {
+        name_out(v->state_name[i], &hl->bus_states[i].state);
+        name_out(v->state_source[i], &hl->bus_states[i].source);
+    }
+    for (int i = 0; i < HAL_HEALTH_MAX_RX; i++)
+        hl->rx[i].name = NULL;   /* not used in the bus's own record */
+}
+
+static int names_in(vbus_state_t *v)
+{
+    hal_health_t *hl = &v->bus.faults;
+    int rc = 0;
+    for (int i = 0; i < HAL_HEALTH_MAX_FAULTS; i++)
+        rc |= name_in(v->fault_by[i], &hl->faults[i].reported_by);
+    for (int i = 0; i < HAL_HEALTH_MAX_BUS_STATES; i++) {
+        rc |= name_in(v->state_name[i], &hl->bus_states[i].state);
+        rc |= name_in(v->state_source[i], &hl->bus_states[i].source);
+    }
+    return rc;
+}
 
 static void vbus_state_io(ckpt_io_t *io, void *state)
 {
@@ -105,8 +163,10 @@ long bus_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
     if (not_carried(h, b) != 0)
         return -ENOTSUP;
     static vbus_state_t v;   /* large (the bus's queues): static, the program is one trial */
+    memset(&v, 0, sizeof(v));
     memcpy(&v.bus, b, sizeof(v.bus));
     scrub(&v.bus);
+    names_out(&v);
     memcpy(v.to, b->vbus->to, sizeof(v.to));
     v.now_us = b->vbus->now_us;
     return hal_sim_checkpoint_save(h, b->nodes.sim, vbus_state_io, &v, buf, len);
@@ -121,6 +181,11 @@ int bus_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
     if (hal_sim_checkpoint_restore(h, b->nodes.sim, vbus_state_io, &v, buf, len) != 0)
         return -EINVAL;
     keep_process(&v.bus, b);
+    if (names_in(&v) != 0) {
+        snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint: a name in its health record is none of this "
+                 "program's (damaged)");
+        return -EINVAL;
+    }
     if ((b->auth != NULL) != (v.bus.ep.session != 0)) {
         snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint: its bus was %s, this one is %s",
                  v.bus.ep.session ? "authenticated" : "plain", b->auth ? "authenticated" : "plain");

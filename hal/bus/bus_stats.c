@@ -23,6 +23,11 @@ static const char *const NODE_NAMES[HYQ_CAN_NUM_NODES] = { "CTRL", "LEG_LF", "LE
 _Static_assert(HYQ_CAN_NODE_IMU == 6 && HYQ_CAN_NODE_LEG_LF == 1 && HYQ_CAN_NODE_FOOT == 5,
                "NODE_NAMES follows the DBC's node list");
 
+const char *bus_node_name(unsigned node)
+{
+    return node < HYQ_CAN_NUM_NODES ? NODE_NAMES[node] : NULL;
+}
+
 /* Records a fault the first time it is seen (by us: node 0) or reported (by a node). */
 static void record_fault(hal_bus_t *b, uint8_t code, unsigned node)
 {

@@ -11,6 +11,7 @@ from pathlib import Path
 import lcm
 import pytest
 
+import can_attacker
 from can_attacker import write_key
 from hyqtools.lib.firmware_params import TICK_HZ
 from test_net_stall_e2e import loop_like_trace, write_trace
@@ -210,3 +211,21 @@ def test_no_log_gives_the_same_summary_and_forks(tmp_path):
     says = refused(tmp_path, "--resume=%s" % (p / "t7.000.ckpt"), "--no-plots")
     assert "its trial wrote no log (--no-log): resume it with --no-log" in says
     assert "add --no-plots" in refused(tmp_path, *SHORT, "--no-log")
+
+
+def test_a_replay_attack_forks_with_the_bus_it_saw(tmp_path):
+    """vbus inject=PATH under --bus-auth: an earlier trial's frames replayed after every SYNC (none
+    accepted, each counted, the detectors trip): the attacker's place and every counter and
+    detector are in the checkpoint, so the fork equals the whole attacked trial."""
+    key = write_key(tmp_path / "bus.hex", "000102030405060708090a0b0c0d0e0f")
+    log = tmp_path / "earlier.log"
+    trial(tmp_path / "earlier", *SHORT, "--seed=7", "--bus-auth=%s" % key, "--hal=vbus:log=%s" % log)
+    plan = [(f.tick, "after", f) for f in can_attacker.read_log(log) if f.tick >= 1]
+    hal = "--hal=vbus:inject=%s" % can_attacker.write_inject(tmp_path / "attack.txt", plan)
+    opts = [*SHORT, "--bus-auth=%s" % key, hal]
+    whole = trial(tmp_path / "whole", *opts, "--delay-ticks=5")
+    trial(tmp_path / "prefix", *opts, "--checkpoint-at=7", "--checkpoint-stop")
+    fork = trial(tmp_path / "fork", "--resume=%s" % (tmp_path / "prefix/t7.000.ckpt"), "--delay-ticks=5")
+    assert record(fork) == record(whole)
+    rx = record(whole)[1]["hal_health"]["received"]
+    assert rx["controller"]["bad_mac"] + rx["controller"]["spoofed"] > 0   # the attack did reach the bus
