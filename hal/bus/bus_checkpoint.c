@@ -22,7 +22,8 @@
  * needs its line in scrub and keep_process, or such a translation.  --bus-auth: the resumed process made its own
  * session at open; the checkpoint's nonces then re-derive the checkpoint's
  * session key on both ends, so the frames on the bus (sealed with it) check.
- * Not carried, so refused: --fault's frame faults (with --fault itself,
+ * inject=PATH's frames are read again from the file, and refused if they
+ * differ from the checkpoint's (a digest).  Not carried, so refused: --fault's frame faults (with --fault itself,
  * options.c), the can backend (a real bus has no image).
  */
 #include "bus.h"
@@ -41,7 +42,27 @@ typedef struct {
     /* the health record's names ("": NULL) */
     char fault_by[HAL_HEALTH_MAX_FAULTS][NAME_LEN];
     char state_name[HAL_HEALTH_MAX_BUS_STATES][NAME_LEN], state_source[HAL_HEALTH_MAX_BUS_STATES][NAME_LEN];
+    uint8_t injected_sha[CKPT_DIGEST_LEN]; /* inject=PATH's frames as read: the file may change */
 } vbus_state_t;
+
+/* SHA-256 of the attacker's frames (inject=PATH), field by field. */
+static void injected_digest(const hal_bus_t *b, uint8_t digest[CKPT_DIGEST_LEN])
+{
+    ckpt_io_t io;
+    memset(digest, 0, CKPT_DIGEST_LEN);
+    if (ckpt_io_hash_begin(&io) != 0)
+        return;
+    for (size_t i = 0; i < b->n_injected; i++) {
+        bus_injected_t e = b->injected[i];
+        ckpt_io_u32(&io, &e.tick, 1);
+        ckpt_io_u8(&io, &e.before_sync, 1);
+        ckpt_io_u32(&io, &e.f.id, 1);
+        ckpt_io_u8(&io, &e.f.len, 1);
+        ckpt_io_u8(&io, &e.f.flags, 1);
+        ckpt_io_u8(&io, e.f.data, e.f.len <= sizeof(e.f.data) ? e.f.len : sizeof(e.f.data));
+    }
+    ckpt_io_hash_end(&io, digest);
+}
 
 static void name_out(char out[NAME_LEN], const char **p)
 {
@@ -167,6 +188,7 @@ long bus_checkpoint_save(hal_t *h, uint8_t *buf, size_t len)
     memcpy(&v.bus, b, sizeof(v.bus));
     scrub(&v.bus);
     names_out(&v);
+    injected_digest(b, v.injected_sha);
     memcpy(v.to, b->vbus->to, sizeof(v.to));
     v.now_us = b->vbus->now_us;
     return hal_sim_checkpoint_save(h, b->nodes.sim, vbus_state_io, &v, buf, len);
@@ -181,6 +203,13 @@ int bus_checkpoint_restore(hal_t *h, const uint8_t *buf, size_t len)
     if (hal_sim_checkpoint_restore(h, b->nodes.sim, vbus_state_io, &v, buf, len) != 0)
         return -EINVAL;
     keep_process(&v.bus, b);
+    uint8_t injected_sha[CKPT_DIGEST_LEN];
+    injected_digest(b, injected_sha);
+    if (memcmp(injected_sha, v.injected_sha, sizeof(injected_sha)) != 0) {
+        snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint: inject=PATH's frames differ from those it was "
+                 "made with (the file changed)");
+        return -EINVAL;
+    }
     if (names_in(&v) != 0) {
         snprintf(h->error, sizeof(h->error), "--hal=vbus checkpoint: a name in its health record is none of this "
                  "program's (damaged)");

@@ -229,3 +229,6 @@ def test_a_replay_attack_forks_with_the_bus_it_saw(tmp_path):
     assert record(fork) == record(whole)
     rx = record(whole)[1]["hal_health"]["received"]
     assert rx["controller"]["bad_mac"] + rx["controller"]["spoofed"] > 0   # the attack did reach the bus
+    can_attacker.write_inject(tmp_path / "attack.txt", plan[1:])
+    says = refused(tmp_path, "--resume=%s" % (tmp_path / "prefix/t7.000.ckpt"))
+    assert "inject=PATH's frames differ from those it was made with" in says
