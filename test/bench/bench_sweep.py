@@ -30,6 +30,11 @@ def children_cpu_s():
     return r.ru_utime + r.ru_stime
 
 
+def self_cpu_s():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
 def campaign(out, seeds, delays, executor_args):
     shutil.rmtree(out, ignore_errors=True)
     load0, cpu0, t0 = os.getloadavg()[0], children_cpu_s(), time.monotonic()
@@ -46,11 +51,15 @@ def campaign(out, seeds, delays, executor_args):
 
 
 def on_dask(out, seeds, delays):
+    """The workers are this process's children: once the cluster has shut down, their CPU time (and
+    their trials') is counted; the scheduler runs in this process (its CPU time: RUSAGE_SELF)."""
     from distributed import LocalCluster
+    cpu0, self0 = children_cpu_s(), self_cpu_s()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       host="127.0.0.1", local_directory=str(out.parent / "dask-tmp")) as cluster:
         r = campaign(out, seeds, delays, ["--executor=dask", "--scheduler=" + cluster.scheduler_address])
-    r.pop("cpu_s_local_processes")   # the workers' trials are not this process's children
+    r.pop("cpu_s_local_processes")
+    r["cpu_s_cluster_and_trials"] = round(children_cpu_s() - cpu0 + self_cpu_s() - self0, 2)
     return r
 
 
@@ -75,6 +84,7 @@ def main():
         "trials_per_hour_local": local["trials_per_hour"],
         "trials_per_hour_dask": dask["trials_per_hour"],
         "dask_vs_local": round(dask["trials_per_hour"] / local["trials_per_hour"], 3),
+        "dask_vs_local_cpu": round(local["cpu_s_local_processes"] / dask["cpu_s_cluster_and_trials"], 3),
         "trials_per_hour_2_idle_cores_from_cpu": round(idle_rate),
         "goal_trials_per_hour": GOAL_TRIALS_PER_HOUR,
         "goal_met_local": local["trials_per_hour"] >= GOAL_TRIALS_PER_HOUR,
