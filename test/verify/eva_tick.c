@@ -78,6 +78,14 @@ int main(void)
         return 1;
     }
     uint64_t now_us = 0u;
+    /* The ring indices' bounds as thresholds for EVA's widening (it would
+     * otherwise jump to INT_MAX and, having no narrowing, stay there): hints
+     * only, every access is still checked.  8 is rse_params_default's window
+     * (a wrong hint costs precision, never soundness). */
+    //@ widen_hints ctrl.rse.head, 7, (int)(RSE_MAX_WINDOW - 1);
+    //@ widen_hints ctrl.rse.count, 8, (int)RSE_MAX_WINDOW;
+    //@ widen_hints ctrl.nrmse_head, (unsigned)(CTRL_NRMSE_MAX_WINDOW - 1);
+    //@ widen_hints ctrl.nrmse_count, (unsigned)CTRL_NRMSE_MAX_WINDOW;
     while (Frama_C_interval(0, 1) != 0) {
         hyq_sensors_t s;
         hyq_command_t cmd;

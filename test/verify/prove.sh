@@ -8,7 +8,9 @@
 #     hal/can/hyq_can_map.c's MAC compare), with the run-time-error guards
 #     (-wp-rte), proved by Z3 and CVC4 (Debian 12 has no Alt-Ergo).
 # EVA: hyq_ctrl_step and everything it calls, from test/verify/eva_tick.c
-#     (the trial's configuration, sensors in the HAL's domain, every tick).
+#     (the trial's configuration, sensors in the HAL's domain, every tick),
+#     with test/verify/eva_libm.c (fmaxf, fminf, lroundf, which Frama-C's
+#     libc leaves unspecified, as C11 Annex F defines them).
 # Floats follow IEEE 754 (C11 Annex F): infinities and NaNs are values the
 # firmware handles (empty scaler ranges, the finite checks of safety.c), not
 # undefined behaviour, so -warn-special-float none; float->int conversions
@@ -36,6 +38,13 @@ export WHY3CONFIG=$PWD/$out/why3.conf
 FW_CPP="-Ifirmware -Ibuild/gen/firmware"
 CAN_CPP="-Ihal/can -Ibuild/gen -Ihal -Itools/common -Isim_bridge $FW_CPP"
 WP_OPTS=(-wp -wp-rte -warn-special-float none -wp-prover z3,cvc4 -wp-timeout 30 -wp-par 2 -wp-split)
+# EVA's precision: every loop of up to 100 iterations unrolled (the joints,
+# legs and outputs, the network's 80 units and taps: the arrays they fill are
+# then known initialised), a function's states kept apart by their return
+# value and the callers' slevel keeping them so (hyq_ctrl_init's success path
+# is not joined with its early returns).  The tick loop itself is widened.
+EVA_OPTS=(-eva-auto-loop-unroll 100 -eva-split-return full
+          -eva-slevel-function hyq_ctrl_init:20,elm_init:20,main:12)
 rc=0
 t0=$(date +%s)
 
@@ -63,8 +72,9 @@ fi
 
 if [ $eva = 1 ]; then
     echo "prove: EVA of hyq_ctrl_step (test/verify/eva_tick.c; a few minutes)"
-    frama-c -c11 -cpp-extra-args="$FW_CPP -DHYQ_PORTABLE_ONLY -U__x86_64__" firmware/*.c test/verify/eva_tick.c \
-        -eva -eva-no-show-progress -warn-special-float none ${EVA_PRECISION:+-eva-precision $EVA_PRECISION} -report \
+    frama-c -c11 -cpp-extra-args="$FW_CPP -DHYQ_PORTABLE_ONLY -U__x86_64__" \
+        firmware/*.c test/verify/eva_tick.c test/verify/eva_libm.c \
+        -eva -eva-no-show-progress -warn-special-float none "${EVA_OPTS[@]}" -report \
         > "$out/eva.log" 2>&1 || { tail -5 "$out/eva.log" >&2; echo "prove: frama-c failed (log: $out/eva.log)" >&2; exit 1; }
     python3 test/verify/eva_alarms.py "$out/eva.log" test/verify/eva_alarms.txt || rc=1
 fi
