@@ -86,6 +86,8 @@ int main(void)
     //@ widen_hints ctrl.rse.count, 8, (int)RSE_MAX_WINDOW;
     //@ widen_hints ctrl.nrmse_head, (unsigned)(CTRL_NRMSE_MAX_WINDOW - 1);
     //@ widen_hints ctrl.nrmse_count, (unsigned)CTRL_NRMSE_MAX_WINDOW;
+    //@ widen_hints ctrl.delay.head, (unsigned)(DELAY_MAX_TICKS - 1);
+    //@ widen_hints ctrl.delay.filled, (unsigned)DELAY_MAX_TICKS;
     while (Frama_C_interval(0, 1) != 0) {
         hyq_sensors_t s;
         hyq_command_t cmd;

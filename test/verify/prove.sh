@@ -42,9 +42,12 @@ WP_OPTS=(-wp -wp-rte -warn-special-float none -wp-prover z3,cvc4 -wp-timeout 30 
 # legs and outputs, the network's 80 units and taps: the arrays they fill are
 # then known initialised), a function's states kept apart by their return
 # value and the callers' slevel keeping them so (hyq_ctrl_init's success path
-# is not joined with its early returns).  The tick loop itself is widened.
+# is not joined with its early returns), and slevel in the loops whose bound
+# is a field rather than a constant (the scaler's channels, the readout's
+# outputs, the int8 kernel's taps * 4 inputs), which it then unrolls too.
+# The tick loop itself is widened.
 EVA_OPTS=(-eva-auto-loop-unroll 100 -eva-split-return full
-          -eva-slevel-function hyq_ctrl_init:20,elm_init:20,main:12)
+          -eva-slevel-function hyq_ctrl_init:20,elm_init:20,main:12,forward_int8_unit:400,predict_cloned:20,minmax_transform:20,minmax_fit:20,minmax_inverse:20,tap_buffer_push:8)
 rc=0
 t0=$(date +%s)
 
