@@ -17,8 +17,8 @@ VERIFY_TARGETS += misra
 
 ##   make prove         Frama-C: WP proofs of the small pure functions' ACSL contracts, then EVA
 ##                      of hyq_ctrl_step (fails on a goal not proved or an alarm not explained in
-##                      test/verify/eva_alarms.txt)        ~17 min at load 15-20 (2 cores)
-##   make prove-wp      the WP proofs alone                            ~14 min at that load
+##                      test/verify/eva_alarms.txt)        ~11 min at load 7-8 (2 cores)
+##   make prove-wp      the WP proofs alone                            ~8 min at that load
 .PHONY: prove prove-wp
 prove: | $(FW_GEN_HDR) $(CAN_GEN)/.ok $(BUILD)/.test-deps-ok
 	test/verify/prove.sh $(BUILD)/prove
