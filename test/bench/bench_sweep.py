@@ -53,9 +53,12 @@ def campaign(out, seeds, delays, executor_args):
 def on_dask(out, seeds, delays):
     """The workers are this process's children: once the cluster has shut down, their CPU time (and
     their trials') is counted; the scheduler runs in this process (its CPU time: RUSAGE_SELF)."""
+    import dask
     from distributed import LocalCluster
     cpu0, self0 = children_cpu_s(), self_cpu_s()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    # The workers' statistical profiler samples every thread each 10 ms (0.035 CPU-s per second
+    # measured on an idle cluster here): a diagnostic a throughput run does not read.
+    with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       host="127.0.0.1", local_directory=str(out.parent / "dask-tmp")) as cluster:
         r = campaign(out, seeds, delays, ["--executor=dask", "--scheduler=" + cluster.scheduler_address])
     r.pop("cpu_s_local_processes")
@@ -89,6 +92,9 @@ def main():
         "goal_trials_per_hour": GOAL_TRIALS_PER_HOUR,
         "goal_met_local": local["trials_per_hour"] >= GOAL_TRIALS_PER_HOUR,
         "dask_within_10_percent": abs(dask["trials_per_hour"] / local["trials_per_hour"] - 1.0) <= DASK_WITHIN,
+        # the same by CPU time, which the machine's load moves far less than wall time
+        "dask_within_10_percent_cpu": abs(local["cpu_s_local_processes"] / dask["cpu_s_cluster_and_trials"] - 1.0)
+        <= DASK_WITHIN,
     }, indent=2))
     shutil.rmtree(out / "dask-tmp", ignore_errors=True)
 
