@@ -61,6 +61,9 @@ class Mutant:
     line: int       # 1-based
     col: int
     rank: int = 0
+    stmt_line: int = 0    # first line of the statement or declaration it is in
+    func_lines: tuple = ()  # first and last line of its function
+
 
     @property
     def name(self):
@@ -85,6 +88,19 @@ def _func_name(node):
             break
         d = nxt
     return d.text.decode() if d is not None else "<anon>"
+
+
+def _stmt_and_func_lines(node):
+    """The first line of node's statement (or declaration) and its function's line range:
+    gcov counts a statement on its first line, and a declaration without code on none."""
+    stmt, p = 0, node
+    while p is not None and p.type != "function_definition":
+        if not stmt and (p.type == "declaration" or
+                         (p.type.endswith("_statement") and p.type != "compound_statement")):
+            stmt = p.start_point[0] + 1
+        p = p.parent
+    func = (p.start_point[0] + 1, p.end_point[0] + 1) if p is not None else ()
+    return stmt, func
 
 
 def _in(node, types):
@@ -132,8 +148,10 @@ def find(path: str, src: bytes):
     out = []
 
     def add(node, op, start, end, orig, repl):
+        stmt, func = _stmt_and_func_lines(node)
         out.append(Mutant(path, _func_name(node), op, start, end, orig, repl,
-                          src.count(b"\n", 0, start) + 1, start - (src.rfind(b"\n", 0, start) + 1)))
+                          src.count(b"\n", 0, start) + 1, start - (src.rfind(b"\n", 0, start) + 1),
+                          stmt_line=stmt, func_lines=func))
 
     def visit(n):
         t = n.type

@@ -11,7 +11,10 @@ run, fastest first; the first failure kills the mutant.  A mutant whose
 object is byte-identical to the original's is equivalent by construction
 (the compiler removed the difference, or the code is not compiled here),
 one that does not compile is invalid; neither is counted.  A mutant no test
-executes survives.  Each test has a timeout of K times its own run time
+executes survives.  The mutants of the kernels this CPU cannot execute (the
+functions test/coverage/gate.toml leaves out of coverage by name, [[isa]], and
+the helpers only they call, [[mutation.isa]]) are not run: counted apart
+("isa") and listed in the report.  Each test has a timeout of K times its own run time
 (at least 5 s): a mutant that hangs is killed by it.
 
 Results are cached in build/mutation/cache.json, so an interrupted run
@@ -33,6 +36,7 @@ Exit status: 0 passed, 1 failed (survivors, score), 2 bad usage.
 """
 import argparse
 import concurrent.futures as cf
+import fnmatch
 import hashlib
 import json
 import os
@@ -172,6 +176,19 @@ def changed_files():
     return base, names, lines
 
 
+def split_isa(muts, gate):
+    """The mutants to run, and those of the kernels this CPU cannot execute, which are not
+    run: gate.toml's [[isa]] (what coverage leaves out, by file and function) and
+    [[mutation.isa]] (the helpers only those kernels call, which gcov sees inlined)."""
+    isa = gate.get("isa", []) + gate.get("mutation", {}).get("isa", [])
+    run, out = [], []
+    for m in muts:
+        e = next((e for e in isa if fnmatch.fnmatchcase(m.file, e["file"])
+                  and fnmatch.fnmatchcase(m.func, e["function"])), None)
+        (run if e is None else out).append((m, e))
+    return [m for m, _ in run], out
+
+
 def load_equivalents():
     eq = {}
     if EQUIV.exists():
@@ -280,6 +297,7 @@ def main():
     muts = []
     for f in files:
         muts += mutlib.find(f, (ROOT / f).read_bytes())
+    muts, isa_out = split_isa(muts, gate)
     if changed is not None:
         muts = [m for m in muts if m.line in changed.get(m.file, ()) and m.file not in not_run]
     if a.max and len(muts) > a.max:  # an even, deterministic sample: every k-th
@@ -302,6 +320,16 @@ def main():
                 tests_by_line.setdefault((f, ln), []).append(t)
     for k in tests_by_line:
         tests_by_line[k].sort(key=lambda t: cmap["seconds"][t])
+
+    def tests_of(m):
+        """The tests that execute m's line; gcov counts a statement on its first line, and a
+        declaration without code (an array's size) on none: then those of its function."""
+        got = tests_by_line.get((m.file, m.line)) or tests_by_line.get((m.file, m.stmt_line))
+        if got or not m.func_lines:
+            return got or []
+        lo, hi = m.func_lines
+        return sorted({t for ln in range(lo, hi + 1) for t in tests_by_line.get((m.file, ln), ())},
+                      key=lambda t: cmap["seconds"][t])
 
     firmware = sha(*[p.read_bytes() for p in sorted((ROOT / "firmware").glob("*.[ch]"))])
     tests_src = sha(*[p.read_bytes() for p in sorted((ROOT / "test/c").glob("*.[ch]"))])
@@ -339,7 +367,7 @@ def main():
         m, key, key_fw = item
         if not hasattr(local, "w"):
             local.w = Worker(next(counter), build, timeouts)
-        r = local.w.test(m, srcs[m.file], tests_by_line.get((m.file, m.line), []))
+        r = local.w.test(m, srcs[m.file], tests_of(m))
         r["line"] = m.line
         with lock:
             cache[key_fw if r["status"] == "killed" else key] = r
@@ -358,24 +386,29 @@ def main():
         with cf.ThreadPoolExecutor(a.jobs) as ex:
             list(ex.map(one, todo))
         cache_path.write_text(json.dumps(cache))
-    return report(muts, results, pending, load_equivalents(), a)
+    return report(muts, results, pending, load_equivalents(), a, isa_out)
 
 
-def report(muts, results, pending, equiv, a):
+def report(muts, results, pending, equiv, a, isa_out=()):
     per = {}
+    for m, _ in isa_out:
+        per.setdefault(m.file, {"killed": 0, "survived": 0, "equivalent": 0, "identical": 0, "invalid": 0,
+                                "isa": 0})["isa"] += 1
     unlisted = []
     for m in muts:
         r = results[m.name]
         s = r["status"]
         if s == "survived" and m.name in equiv:
             s = "equivalent"
-        st = per.setdefault(m.file, {"killed": 0, "survived": 0, "equivalent": 0, "identical": 0, "invalid": 0})
+        st = per.setdefault(m.file, {"killed": 0, "survived": 0, "equivalent": 0, "identical": 0, "invalid": 0,
+                                     "isa": 0})
         st[s] += 1
         if s == "survived":
             unlisted.append((m, r))
     stale = sorted(set(equiv) - {m.name for m in muts if results[m.name]["status"] == "survived"}
                    - {n for n in equiv if n.split(":")[0] not in per})
-    print(f"{'file':28} {'mutants':>7} {'killed':>6} {'surv.':>5} {'equiv.':>6} {'ident.':>6} {'inval.':>6} {'score':>6}")
+    print(f"{'file':28} {'mutants':>7} {'killed':>6} {'surv.':>5} {'equiv.':>6} {'ident.':>6} {'inval.':>6} "
+          f"{'isa':>5} {'score':>6}")
     gated_k = gated_s = 0
     for f, st in sorted(per.items()):
         n = sum(st.values())
@@ -386,13 +419,19 @@ def report(muts, results, pending, equiv, a):
             gated_k += st["killed"]
             gated_s += st["survived"]
         print(f"{f:28} {n:7} {st['killed']:6} {st['survived']:5} {st['equivalent']:6} {st['identical']:6} "
-              f"{st['invalid']:6} {score:5.1f}%{tag}")
+              f"{st['invalid']:6} {st['isa']:5} {score:5.1f}%{tag}")
     den = gated_k + gated_s
     score = 100.0 * gated_k / den if den else 100.0
     print(f"mutation score (gated files): {score:.1f} % ({gated_k} killed of {den})")
     Path(a.report).write_text(json.dumps({"files": per, "score": score,
-                                          "survivors": [dict(r, name=m.name) for m, r in unlisted]},
+                                          "survivors": [dict(r, name=m.name) for m, r in unlisted],
+                                          "isa": [{"name": m.name, "line": m.line, "why": e["why"]}
+                                                  for m, e in isa_out]},
                                          indent=1))
+    if isa_out:
+        fns = sorted({(m.file, m.func) for m, _ in isa_out})
+        print(f"not run: {len(isa_out)} mutants of {len(fns)} function(s) this CPU cannot execute "
+              f"(gate.toml [[isa]], [[mutation.isa]]): " + ", ".join(f"{f.split('/')[-1]}:{fn}" for f, fn in fns))
     bad = [(m, r) for m, r in unlisted if m.file not in pending]
     for m, r in bad:
         print(f"  survived: {m.file}:{m.line}: {m.name}  ({r.get('why', '')})")
