@@ -15,17 +15,21 @@
 #include "simd.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
-/* libgcc's declarations (gcc/common/config/i386/cpuinfo.h): the first word of features */
+/* libgcc's table (gcc/common/config/i386/cpuinfo.h): vendor, type, subtype, then the
+ * first word of features; more words in __cpu_features2.  clang declares __cpu_model
+ * itself, and another declaration crashes clang 14 (with or without an asm label): its
+ * builds (the sanitizers', MC/DC's) check the real CPU only; gcc's (test-c, coverage,
+ * the mutation runner) the others too. */
+#ifndef __clang__
+#define FAKE_CPUS 1
 extern struct {
     unsigned int vendor, type, subtype;
     unsigned int features[1];
 } __cpu_model;
 extern unsigned int __cpu_features2[];
+#endif
 
 enum { F_AVX2, F_AVX512F, F_AVX512BW, F_AVX512DQ, F_AVX512VNNI, F_COUNT };
-
-static unsigned int *word_of[F_COUNT];
-static unsigned int bit_of[F_COUNT];
 
 static int asks(int f)
 {
@@ -37,6 +41,10 @@ static int asks(int f)
     default: return __builtin_cpu_supports("avx512vnni") != 0;
     }
 }
+
+#ifdef FAKE_CPUS
+static unsigned int *word_of[F_COUNT];
+static unsigned int bit_of[F_COUNT];
 
 static void find_bits(void)
 {
@@ -68,6 +76,7 @@ static void pretend(unsigned mask)
         if (mask & (1u << f))
             *word_of[f] |= bit_of[f];
 }
+#endif
 
 static void expect(int sse2, int avx2, int avx512)
 {
@@ -85,15 +94,16 @@ static void expect(int sse2, int avx2, int avx512)
 static void test_choice_on_other_cpus(void **state)
 {
     (void)state;
-    const unsigned int real0 = __cpu_model.features[0], real2 = __cpu_features2[0];
     const int real_avx2 = asks(F_AVX2);
     const int real_512 = asks(F_AVX512F) && asks(F_AVX512BW) && asks(F_AVX512DQ) && asks(F_AVX512VNNI);
-    find_bits();
 #ifdef HYQ_HAVE_X86_KERNELS
     const int x86 = 1;
 #else
     const int x86 = 0;                                  /* -DHYQ_PORTABLE_ONLY: the C alone */
 #endif
+#ifdef FAKE_CPUS
+    const unsigned int real0 = __cpu_model.features[0], real2 = __cpu_features2[0];
+    find_bits();
     const unsigned all512 = (1u << F_AVX512F) | (1u << F_AVX512BW) | (1u << F_AVX512DQ) | (1u << F_AVX512VNNI);
     pretend(0u);
     expect(x86, 0, 0);
@@ -111,6 +121,7 @@ static void test_choice_on_other_cpus(void **state)
     }
     __cpu_model.features[0] = real0;
     __cpu_features2[0] = real2;
+#endif
     expect(x86, x86 && real_avx2, x86 && real_512);
 }
 #else
