@@ -126,8 +126,9 @@ static void trial(unsigned char garbage, int ticks, hyq_ctrl_telemetry_t *tel, c
  * leg_kinematics.c's IK candidates, the scaled inputs the tap buffer copies
  * and the vectors whose finiteness is checked: if any were read before being
  * written, the stack's garbage would show in the tick's output.  That holds
- * as long as the compiler keeps such a read: at -O0 (make coverage's build)
- * and -O1 (make test-san's) it does; at -O2 gcc may fold a read of garbage. */
+ * as long as the compiler keeps such a read.  A plain gcc build folds it
+ * away at -O1 and at -O2, so this test catches one only as it is run at -O0
+ * (make coverage's build) and at -O1 under ASan + UBSan (make test-san's). */
 static void test_the_tick_reads_nothing_it_did_not_write(void **state)
 {
     (void)state;
