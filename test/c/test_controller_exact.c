@@ -9,6 +9,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <errno.h>
 #include <math.h>
 #include <string.h>
 
@@ -17,6 +18,8 @@
 #include "hyq_robot_params.h"
 #include "hyq_timing.h"
 #include "leg_odometry.h"
+#include "rse.h"
+#include "trunk_ctrl.h"
 
 static hyq_ctrl_t g_a, g_b;
 
@@ -230,11 +233,17 @@ static void test_torque_is_the_clamped_sum_of_compliance_and_trunk(void **state)
     world_init(&w, &cfg);
     hyq_command_t cmd;
     int trunk_nonzero = 0;
+    static trunk_ctrl_t trunk;
+    trunk_ctrl_init(&trunk, &cfg.trunk, cfg.dt);
     for (int k = 0; k < 400; k++) {
         const hyq_sensors_t s = w.s;
         hyq_ctrl_step(&g_a, &s, (uint64_t)k * 4000u, &cmd);
         const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_a);
         assert_int_equal(tel->safe_mode, 0);
+        float ts[HYQ_NUM_JOINTS];
+        trunk_ctrl_step(&trunk, &s, tel->stance, ts);
+        for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+            assert_true(tel->tau_s[j] == ts[j]);
         float tf[HYQ_NUM_JOINTS];
         impedance_torque(&cfg.imp, tel->stance, tel->q_des, tel->qd_des, s.q, s.qd, tf);
         for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
@@ -279,6 +288,123 @@ static void test_poisoned_clock_flips_the_generator_flags(void **state)
     }
 }
 
+/* The RSE flags the tick reports are a reference RSE's on the same q_des. */
+static void test_rse_flags_are_the_estimators_on_the_references(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    cfg.stance = CTRL_STANCE_RSE;
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), 0);
+    static rse_t rse;
+    rse_init(&rse, &cfg.rse);
+    world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t cmd;
+    int flips = 0;
+    for (int k = 0; k < 300; k++) {
+        hyq_ctrl_step(&g_a, &w.s, (uint64_t)k * 4000u, &cmd);
+        const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_a);
+        uint8_t st[HYQ_NUM_LEGS];
+        rse_step(&rse, tel->q_des, st);
+        for (int i = 0; i < HYQ_NUM_LEGS; i++) {
+            assert_int_equal(tel->stance_rse[i], st[i]);
+            assert_int_equal(tel->stance[i], st[i]);
+            flips += st[i] == 0;
+        }
+        world_step(&w, tel, k);
+    }
+    assert_true(flips > 0);
+}
+
+/* The disturbance is on exactly in [start, start + len) and only if K > 0;
+ * K = 1 delays the command by one tick. */
+static void test_delay_window_edges_and_one_tick(void **state)
+{
+    (void)state;
+    for (uint32_t K = 0; K <= 1; K++) {
+        hyq_ctrl_config_t cfg;
+        short_trial(&cfg);
+        cfg.mode = CTRL_MODE_TARGET;
+        cfg.delay_start_tick = 30;
+        cfg.delay_len_ticks = 5;
+        cfg.delay_ticks = K;
+        assert_int_equal(hyq_ctrl_init(&g_a, &cfg), 0);
+        world_t w;
+        world_init(&w, &cfg);
+        hyq_command_t cmd;
+        float prev_target[HYQ_NUM_JOINTS] = { 0 };
+        for (int k = 0; k < 40; k++) {
+            hyq_ctrl_step(&g_a, &w.s, (uint64_t)k * 4000u, &cmd);
+            const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_a);
+            const int on = (K > 0u) && (k >= 30) && (k < 35);
+            assert_int_equal(tel->delay_active, on);
+            for (int j = 0; j < HYQ_NUM_JOINTS; j++)
+                if (j % 3 != HYQ_HAA)
+                    assert_true(tel->q_des[j] == (on ? prev_target[j] : tel->q_target[j]));
+            memcpy(prev_target, tel->q_target, sizeof(prev_target));
+            world_step(&w, tel, k);
+        }
+    }
+}
+
+/* The NRMSE window is one gait period: 1 tick and CTRL_NRMSE_MAX_WINDOW
+ * ticks are the limits, both accepted; one more is refused. */
+static void test_gait_period_window_limits(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    cfg.trot.freq_hz = 1.0f / cfg.dt;
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), 0);
+    assert_int_equal(g_a.nrmse_window, 1u);
+    cfg.trot.freq_hz = 1.0f / ((float)CTRL_NRMSE_MAX_WINDOW * cfg.dt);
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), 0);
+    assert_int_equal(g_a.nrmse_window, (uint32_t)CTRL_NRMSE_MAX_WINDOW);
+    cfg.trot.freq_hz = 1.0f / ((float)(CTRL_NRMSE_MAX_WINDOW + 1) * cfg.dt);
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), -EINVAL);
+}
+
+/* An input fault: safe mode, its telemetry flags and the generator's
+ * references of this tick (the clock keeps running). */
+static void test_safe_mode_telemetry_keeps_the_clock(void **state)
+{
+    (void)state;
+    hyq_ctrl_config_t cfg;
+    short_trial(&cfg);
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), 0);
+    trot_gen_t g;
+    trot_gen_init(&g, &cfg.trot, cfg.dt);
+    world_t w;
+    world_init(&w, &cfg);
+    hyq_command_t cmd;
+    for (int k = 0; k < 40; k++) {
+        if (k >= 25)
+            w.s.q[4] = NAN;
+        trot_output_t o;
+        trot_gen_step(&g, &o);
+        hyq_ctrl_step(&g_a, &w.s, (uint64_t)k * 4000u, &cmd);
+        const hyq_ctrl_telemetry_t *tel = hyq_ctrl_telemetry(&g_a);
+        assert_int_equal(tel->tick, (uint32_t)k);
+        assert_int_equal(tel->safe_mode, k >= 25 ? 1 : 0);
+        assert_true((tel->fault != 0) == (k >= 25));
+        for (int j = 0; j < HYQ_NUM_JOINTS; j++) {
+            assert_true(tel->q_target[j] == o.q_d[j]);
+            assert_true(tel->qd_target[j] == o.qd_d[j]);
+            assert_true(tel->tau[j] == cmd.tau[j]);
+        }
+        for (int i = 0; i < HYQ_NUM_LEGS; i++)
+            assert_int_equal(tel->stance_pse[i], o.stance[i]);
+        if (k >= 25) {
+            assert_true(tel->nrmse == 0.0f);
+            for (int i = 0; i < ELM_NUM_OUTPUTS; i++)
+                assert_true(tel->y_pred[i] == 0.0f);
+        }
+        world_step(&w, tel, k);
+        w.s.q[4] = 0.5f * w.s.q[4];
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -288,6 +414,10 @@ int main(void)
         cmocka_unit_test(test_estimated_forces_and_height_are_what_the_tick_used),
         cmocka_unit_test(test_torque_is_the_clamped_sum_of_compliance_and_trunk),
         cmocka_unit_test(test_poisoned_clock_flips_the_generator_flags),
+        cmocka_unit_test(test_rse_flags_are_the_estimators_on_the_references),
+        cmocka_unit_test(test_delay_window_edges_and_one_tick),
+        cmocka_unit_test(test_gait_period_window_limits),
+        cmocka_unit_test(test_safe_mode_telemetry_keeps_the_clock),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
