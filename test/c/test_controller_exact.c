@@ -363,6 +363,10 @@ static void test_gait_period_window_limits(void **state)
     assert_int_equal(g_a.nrmse_window, (uint32_t)CTRL_NRMSE_MAX_WINDOW);
     cfg.trot.freq_hz = 1.0f / ((float)(CTRL_NRMSE_MAX_WINDOW + 1) * cfg.dt);
     assert_int_equal(hyq_ctrl_init(&g_a, &cfg), -EINVAL);
+    /* a negative tick is refused even where the period would come out right */
+    cfg.trot.freq_hz = -2.0f;
+    cfg.dt = -HYQ_TICK_S_F;
+    assert_int_equal(hyq_ctrl_init(&g_a, &cfg), -EINVAL);
 }
 
 /* An input fault: safe mode, its telemetry flags and the generator's
