@@ -174,11 +174,37 @@ static void test_raw_targets_reach_the_readout_unchanged(void **state)
     assert_int_equal(g_elm.train_ticks, 20);
 }
 
+/* Many weights, so that some land within one step of zero on each side,
+ * where rounding half away from zero is the rule that decides. */
+static void test_small_weights_round_half_away_from_zero(void **state)
+{
+    (void)state;
+    elm_config_t c = exact_config();
+    c.taps = 40;
+    c.hidden = 40;
+    assert_int_equal(elm_init(&g_elm, &c), 0);
+    const float p = g_elm.w_in_step;
+    rng_t r;
+    rng_seed(&r, c.seed);
+    int pos = 0, neg = 0;
+    for (int n = 0; n < c.hidden; n++) {
+        for (int k = 0; k < c.taps * ELM_NUM_INPUTS; k++) {
+            const float w = rng_uniform(&r, -c.w_in_range, c.w_in_range);
+            const float v = w / p;
+            pos += (v >= 0.5f) && (v < 1.0f);
+            neg += (v > -1.0f) && (v <= -0.5f);
+            assert_true(elm_input_weight(&g_elm, n, k) == p * (float)lroundf(v));
+        }
+    }
+    assert_true(pos > 0 && neg > 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_weights_bias_and_readout_are_the_documented_draws),
         cmocka_unit_test(test_steps_for_several_ranges_are_the_smallest_power_of_two),
+        cmocka_unit_test(test_small_weights_round_half_away_from_zero),
         cmocka_unit_test(test_reset_clears_exactly_the_input_weights),
         cmocka_unit_test(test_set_weight_keeps_the_integer_sum),
         cmocka_unit_test(test_raw_targets_reach_the_readout_unchanged),
