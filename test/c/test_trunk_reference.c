@@ -314,6 +314,38 @@ static void test_clamps_match_reference(void **state)
     run(&p, &s, k_seq, N_SEQ);
     p.ramp_s = -1.0f;
     run(&p, &s, k_seq, 8);
+    p.ramp_s = -0.5f;
+    run(&p, &s, k_seq, 8);
+    /* Far too high: every foot would pull; a small yaw integral gain. */
+    generic_params(&p);
+    p.ki_rpy[2] = 0.5f;
+    sensors(&s, rpy, om, 0.5f, 0.0f);
+    run(&p, &s, k_seq, N_SEQ);
+}
+
+/* w_des[0..1] are 0 after every step whatever they held; a failed solve with
+ * no leg down is no failure (nothing was solved). */
+static void test_wrench_xy_zero_and_no_leg_failure(void **state)
+{
+    (void)state;
+    trunk_params_t p;
+    trunk_params_default(&p);
+    trunk_ctrl_t t;
+    trunk_ctrl_init(&t, &p, DT);
+    hyq_sensors_t s;
+    const float z3[3] = { 0, 0, 0 };
+    sensors(&s, z3, z3, 0.0f, 0.0f);
+    float tau[HYQ_NUM_JOINTS];
+    const uint8_t all[HYQ_NUM_LEGS] = { 1, 1, 1, 1 }, none[HYQ_NUM_LEGS] = { 0, 0, 0, 0 };
+    t.w_des[0] = 7.0f;
+    t.w_des[1] = -7.0f;
+    trunk_ctrl_step(&t, &s, all, tau);
+    assert_float_equal(t.w_des[0], 0.0f, 0.0f);
+    assert_float_equal(t.w_des[1], 0.0f, 0.0f);
+    trunk_ctrl_init(&t, &p, DT);
+    t.p.lambda = NAN;
+    trunk_ctrl_step(&t, &s, none, tau);
+    assert_int_equal(t.solve_failed, 0);
 }
 
 /* Weight exactly 1 after ramp_s / dt ticks, exactly 0 again; no legs: no solve. */
@@ -411,6 +443,7 @@ int main(void)
         cmocka_unit_test(test_weight_edges_and_no_legs),
         cmocka_unit_test(test_failed_solve_zeroes_everything),
         cmocka_unit_test(test_init_clears_state),
+        cmocka_unit_test(test_wrench_xy_zero_and_no_leg_failure),
     };
     return cmocka_run_group_tests_name("trunk_reference", tests, NULL, NULL);
 }
