@@ -219,7 +219,13 @@ static void test_haa_law_stops_and_degenerate_legs(void **state)
         leg_haa_for_lateral(leg, y_lo_out, q, qd, &q0, &qd0);
         assert_float_equal(q0, lo, 0.0f);
         assert_float_equal(qd0, 0.0f, 0.0f);
-        /* Too short: |c| > L on either side. */
+        /* Too short: |c| > L on either side (1.5 L: sn is not clamped to 2). */
+        leg_haa_for_lateral(leg, k_hip[leg][1] - s * 1.5f * L, q, qd, &q0, &qd0);
+        assert_float_equal(q0, hi, 0.0f);
+        assert_float_equal(qd0, 0.0f, 0.0f);
+        leg_haa_for_lateral(leg, k_hip[leg][1] + s * 1.5f * L, q, qd, &q0, &qd0);
+        assert_float_equal(q0, lo, 0.0f);
+        assert_float_equal(qd0, 0.0f, 0.0f);
         leg_haa_for_lateral(leg, k_hip[leg][1] - s * 2.0f * L, q, qd, &q0, &qd0);
         assert_float_equal(q0, hi, 0.0f);
         assert_float_equal(qd0, 0.0f, 0.0f);
@@ -283,6 +289,28 @@ static void test_velocity_ik_matches_float64(void **state)
     for (int k = 0; k < 3; ++k) assert_float_equal(qd[k], 0.0f, 0.0f);
 }
 
+/* Just out of reach on either side (|cos q2| would be 1.3 and 1.00006): the
+ * knee at its straight / folded limit, HFE pointing at the target. */
+static void test_ik_out_of_reach_knee_edges(void **state)
+{
+    (void)state;
+    for (int leg = 0; leg < HYQ_NUM_LEGS; ++leg) {
+        const int front = leg == HYQ_LF || leg == HYQ_RF;
+        const float kfe_lo = k_lower[HYQ_JIDX(leg, 2)], kfe_hi = k_upper[HYQ_JIDX(leg, 2)];
+        float q[3];
+        const float far[3] = { k_hip[leg][0], k_hip[leg][1], k_hip[leg][2] - HYQ_D0 - 0.75f };
+        assert_int_equal(leg_ik(leg, far, q), LEG_IK_UNREACHABLE);
+        assert_float_equal(q[0], 0.0f, 1e-6f);
+        assert_float_equal(q[1], 0.0f, 1e-6f);
+        assert_float_equal(q[2], front ? kfe_hi : kfe_lo, 0.0f);   /* as straight as it goes */
+        const float near[3] = { k_hip[leg][0], k_hip[leg][1], k_hip[leg][2] - HYQ_D0 - 0.001f };
+        assert_int_equal(leg_ik(leg, near, q), LEG_IK_UNREACHABLE);
+        assert_float_equal(q[0], 0.0f, 1e-6f);
+        assert_float_equal(q[1], 0.0f, 1e-4f);
+        assert_float_equal(q[2], front ? kfe_lo : kfe_hi, 0.0f);   /* folded */
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -292,6 +320,7 @@ int main(void)
         cmocka_unit_test(test_haa_law_matches_float64),
         cmocka_unit_test(test_haa_law_stops_and_degenerate_legs),
         cmocka_unit_test(test_velocity_ik_matches_float64),
+        cmocka_unit_test(test_ik_out_of_reach_knee_edges),
     };
     return cmocka_run_group_tests_name("leg_kinematics_edges", tests, NULL, NULL);
 }
