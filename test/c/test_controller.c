@@ -14,6 +14,7 @@
 #include "controller.h"
 #include "leg_kinematics.h"
 #include "standing_pose.h"
+#include "trot_start.h"
 
 typedef struct {
     hyq_sensors_t s;
@@ -23,15 +24,7 @@ typedef struct {
 static void world_init(fake_world_t *w, const hyq_ctrl_config_t *cfg)
 {
     memset(w, 0, sizeof(*w));
-    trot_gen_t g;
-    trot_output_t o;
-    trot_gen_init(&g, &cfg->trot, cfg->dt);
-    trot_gen_step(&g, &o);
-    memcpy(w->s.q, o.q_d, sizeof(w->s.q));
-    w->s.trunk_z = cfg->trunk.z_des;
-    for (int i = 0; i < HYQ_NUM_LEGS; i++)
-        w->s.grf[i] = 200.0f;
-    w->s.fresh = HYQ_FRESH_ALL;
+    trot_start_sensors(&w->s, cfg);
 }
 
 /* Perfect tracking of the last references; 400 N on stance feet. */

@@ -20,6 +20,7 @@
 #include "leg_odometry.h"
 #include "rse.h"
 #include "trunk_ctrl.h"
+#include "trot_start.h"
 
 static hyq_ctrl_t g_a, g_b;
 
@@ -100,15 +101,7 @@ typedef struct {
 static void world_init(world_t *w, const hyq_ctrl_config_t *cfg)
 {
     memset(w, 0, sizeof(*w));
-    trot_gen_t g;
-    trot_output_t o;
-    trot_gen_init(&g, &cfg->trot, cfg->dt);
-    trot_gen_step(&g, &o);
-    memcpy(w->s.q, o.q_d, sizeof(w->s.q));
-    w->s.trunk_z = cfg->trunk.z_des;
-    for (int i = 0; i < HYQ_NUM_LEGS; i++)
-        w->s.grf[i] = 200.0f;
-    w->s.fresh = HYQ_FRESH_ALL;
+    trot_start_sensors(&w->s, cfg);
 }
 
 /* Tracks the references with a lag, feels the commanded torques. */
